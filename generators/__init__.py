@@ -1,0 +1,1 @@
+"""Walking pattern generators, one module each; each is registered through an entry point."""

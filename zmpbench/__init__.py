@@ -1,0 +1,58 @@
+"""zmpbench: humanoid walking pattern generators side by side.
+
+Data flow: :class:`FootstepPlan` -> :func:`zmp_reference` -> a generator from
+:func:`get_generator` -> :class:`Trajectory` -> ``analysis`` metrics -> tables and figures.
+"""
+
+from zmpbench.errors import (
+    JerkBoundError,
+    ParameterError,
+    PlanError,
+    SolverError,
+    UnknownGeneratorError,
+    ValidationError,
+    ZmpBenchError,
+)
+from zmpbench.lipm import GRAVITY, LIPM, CartTable
+from zmpbench.plan import FootShape, Footstep, FootstepPlan, dsp_duration, max_zmp_speed
+from zmpbench.reference import ZmpReference, polygon_halfspaces, polygon_margin, zmp_reference
+from zmpbench.registry import (
+    CoMStates,
+    PatternGenerator,
+    generator_class,
+    get_generator,
+    list_generators,
+    register,
+)
+from zmpbench.trajectory import Trajectory
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "GRAVITY",
+    "LIPM",
+    "CartTable",
+    "CoMStates",
+    "FootShape",
+    "Footstep",
+    "FootstepPlan",
+    "JerkBoundError",
+    "ParameterError",
+    "PatternGenerator",
+    "PlanError",
+    "SolverError",
+    "Trajectory",
+    "UnknownGeneratorError",
+    "ValidationError",
+    "ZmpBenchError",
+    "ZmpReference",
+    "dsp_duration",
+    "generator_class",
+    "get_generator",
+    "list_generators",
+    "max_zmp_speed",
+    "polygon_halfspaces",
+    "polygon_margin",
+    "register",
+    "zmp_reference",
+]

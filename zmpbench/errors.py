@@ -1,0 +1,79 @@
+"""One exception family for zmpbench.
+
+Every error the toolkit raises on purpose derives from :class:`ZmpBenchError`, so a user can catch
+the family in one place. Errors about bad input also derive from :class:`ValueError` and carry the
+offending value and the accepted range as attributes, not only as text.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+
+class ZmpBenchError(Exception):
+    """Base class of every error zmpbench raises on purpose."""
+
+
+class ValidationError(ZmpBenchError, ValueError):
+    """A value is outside what is accepted.
+
+    Attributes:
+        name: which parameter or field is wrong (e.g. ``"ssp_durations[3]"``).
+        value: the value received.
+        accepted: a human-readable statement of the accepted range.
+    """
+
+    def __init__(self, name: str, value: Any, accepted: str, why: str | None = None) -> None:
+        self.name = name
+        self.value = value
+        self.accepted = accepted
+        self.why = why
+        msg = f"{name} = {value!r} is not accepted: expected {accepted}"
+        if why:
+            msg += f" ({why})"
+        super().__init__(msg)
+
+
+class PlanError(ValidationError):
+    """A footstep plan field is invalid (position, timing, foot order)."""
+
+
+class JerkBoundError(ValidationError):
+    """A jerk bound too tight for the CoM speed: Eq. 9 of the seed paper has no positive solution."""
+
+
+class ParameterError(ValidationError):
+    """A generator (or other component) was given an unknown or out-of-range parameter."""
+
+
+class UnknownGeneratorError(ZmpBenchError, KeyError):
+    """No generator is registered under the requested name.
+
+    Attributes:
+        name: the requested name.
+        known: the registered names.
+    """
+
+    def __init__(self, name: str, known: list[str]) -> None:
+        self.name = name
+        self.known = list(known)
+        super().__init__(f"unknown generator {name!r}; known generators: {', '.join(self.known)}")
+
+    def __str__(self) -> str:  # KeyError would quote the whole message
+        return str(self.args[0])
+
+
+class SolverError(ZmpBenchError):
+    """A numerical solver failed or reported the problem infeasible.
+
+    Attributes:
+        time: the sample time [s] at which the solve failed.
+        status: the solver's own status text.
+        solver: the solver's name.
+    """
+
+    def __init__(self, time: float, status: str, solver: str) -> None:
+        self.time = time
+        self.status = status
+        self.solver = solver
+        super().__init__(f"{solver} failed at t = {time:.3f} s with status {status!r}")

@@ -1,0 +1,208 @@
+"""Sampled ZMP references with their support polygons (seed paper, Sec. II-C, Figs. 2-4).
+
+Shapes of the double-support transfer (the ZMP rests at the support foot's centre in single
+support; the notes leave the single-support path open and this is the choice made here):
+
+* ``"switch"``: the instant switch of Fig. 4(b); the ZMP jumps at the middle of each DSP.
+* ``"linear"``: constant speed across the DSP; this is the shape Eqs. 9-12 bound.
+* ``"cosine"``: half-cosine blend; peaks at pi/2 times its mean speed.
+* ``"quintic"``: 10s^3 - 15s^4 + 6s^5 blend; peaks at 15/8 times its mean speed.
+
+When the plan carries a ZMP speed bound (its DSPs came from the jerk bound), a shape that peaks
+above its mean speed gets each DSP lengthened by its peak factor, so the bound still holds; the
+step durations are kept, the single supports shrink. The reference keeps the plan it actually used.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import ConvexHull
+
+from zmpbench.checks import positive
+from zmpbench.errors import PlanError, ValidationError
+from zmpbench.plan import FootstepPlan
+
+#: Peak-to-mean speed ratio of each transfer shape.
+PEAK_FACTORS: dict[str, float] = {
+    "switch": 1.0,
+    "linear": 1.0,
+    "cosine": math.pi / 2.0,
+    "quintic": 15.0 / 8.0,
+}
+
+#: Sample phase codes in :attr:`ZmpReference.phase`.
+DOUBLE_SUPPORT, SINGLE_SUPPORT = 0, 1
+
+
+def _blend(shape: str, s: np.ndarray) -> np.ndarray:
+    if shape == "switch":
+        return (s >= 0.5).astype(float)
+    if shape == "linear":
+        return s
+    if shape == "cosine":
+        return 0.5 - 0.5 * np.cos(math.pi * s)
+    return s**3 * (10.0 - 15.0 * s + 6.0 * s * s)  # quintic
+
+
+@dataclass(frozen=True)
+class ZmpReference:
+    """A ZMP reference sampled with period ``dt``.
+
+    Attributes:
+        times: sample times, shape (n,) [s], ``times[k] = k * dt``.
+        zmp: reference ZMP (x, y), shape (n, 2) [m].
+        phase: per sample, :data:`DOUBLE_SUPPORT` or :data:`SINGLE_SUPPORT`.
+        support_index: per sample, an index into ``polygons``.
+        polygons: the distinct support polygons, each (m, 2) vertices counter-clockwise [m]:
+            one sole in single support, the convex hull of both soles in double support.
+        swing_index: per sample, the swing the sample belongs to (-1 before the first DSP ends
+            and the first swing starts, ``n_swings`` in the final DSP and rest).
+        dt: sampling period [s].
+        shape: the transfer shape used.
+        plan: the plan the reference was sampled from (with DSPs grown for the shape, if so),
+            or None for a reference made from samples (:meth:`from_samples`).
+    """
+
+    times: np.ndarray
+    zmp: np.ndarray
+    phase: np.ndarray
+    support_index: np.ndarray
+    polygons: tuple[np.ndarray, ...]
+    swing_index: np.ndarray
+    dt: float
+    shape: str
+    plan: FootstepPlan | None
+
+    @classmethod
+    def from_samples(
+        cls, zmp: np.ndarray, dt: float, polygon: np.ndarray | None = None
+    ) -> ZmpReference:
+        """A reference from ZMP samples (n, 2) or (n,) (x only; y = 0), e.g. the step of Fig. 2.
+
+        ``polygon`` is one support polygon for every sample ((m, 2), counter-clockwise); by default
+        the samples' bounding box grown by 0.05 m. All samples are marked double support.
+        """
+        dt = positive("dt", dt)
+        z = np.asarray(zmp, dtype=float)
+        if z.ndim == 1:
+            z = np.column_stack([z, np.zeros_like(z)])
+        if z.ndim != 2 or z.shape[1] != 2 or z.shape[0] < 3 or not np.all(np.isfinite(z)):
+            raise ValidationError("zmp", f"array of shape {z.shape}", "finite (n, 2) samples, n >= 3")
+        if polygon is None:
+            lo, hi = z.min(axis=0) - 0.05, z.max(axis=0) + 0.05
+            polygon = np.array([[hi[0], lo[1]], [hi[0], hi[1]], [lo[0], hi[1]], [lo[0], lo[1]]])
+        n = z.shape[0]
+        arrays = (
+            np.arange(n) * dt,
+            z.copy(),
+            np.full(n, DOUBLE_SUPPORT, dtype=np.int8),
+            np.zeros(n, dtype=np.int64),
+            np.zeros(n, dtype=np.int64),
+        )
+        for arr in arrays:
+            arr.setflags(write=False)
+        times, zz, phase, support, swing = arrays
+        return cls(times, zz, phase, support, (np.asarray(polygon, float),), swing, dt, "samples", None)
+
+    def __len__(self) -> int:
+        return int(self.times.size)
+
+    def polygon(self, k: int) -> np.ndarray:
+        """Support polygon of sample ``k``, (m, 2) counter-clockwise vertices [m]."""
+        return self.polygons[int(self.support_index[k])]
+
+    def halfspaces(self, k: int) -> tuple[np.ndarray, np.ndarray]:
+        """Support polygon of sample ``k`` as ``A p <= b`` (rows: outward unit normals)."""
+        return polygon_halfspaces(self.polygon(k))
+
+    @property
+    def start(self) -> np.ndarray:
+        """ZMP before the first sample (the standing value used to pad acausal filters) [m]."""
+        return self.zmp[0]
+
+    @property
+    def end(self) -> np.ndarray:
+        """ZMP after the last sample (standing value) [m]."""
+        return self.zmp[-1]
+
+
+def polygon_halfspaces(vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Counter-clockwise polygon -> (A, b) with ``A p <= b`` inside; rows of A are unit normals."""
+    v = np.asarray(vertices, dtype=float)
+    edges = np.roll(v, -1, axis=0) - v
+    normals = np.column_stack([edges[:, 1], -edges[:, 0]])
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    return normals, np.einsum("ij,ij->i", normals, v)
+
+
+def polygon_margin(vertices: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """Signed distance of each point to the polygon's nearest edge line: > 0 inside [m]."""
+    A, b = polygon_halfspaces(vertices)
+    pts = np.atleast_2d(points)
+    return np.min(b[None, :] - pts @ A.T, axis=1)
+
+
+def _hull(points: np.ndarray) -> np.ndarray:
+    hull = ConvexHull(points)
+    return points[hull.vertices]  # counter-clockwise in 2-D
+
+
+def zmp_reference(plan: FootstepPlan, dt: float, shape: str = "linear") -> ZmpReference:
+    """Sample the ZMP reference of ``plan`` every ``dt`` seconds.
+
+    Raises:
+        ValidationError: unknown ``shape`` or non-positive ``dt``.
+        PlanError: the shape's longer DSPs would leave no single support.
+    """
+    dt = positive("dt", dt)
+    if shape not in PEAK_FACTORS:
+        raise ValidationError("shape", shape, f"one of {sorted(PEAK_FACTORS)}")
+    if not isinstance(plan, FootstepPlan):
+        raise PlanError("plan", type(plan).__name__, "a FootstepPlan")
+    if plan.zmp_speed_limit is not None and PEAK_FACTORS[shape] > 1.0:
+        need = plan.required_dsp(plan.zmp_speed_limit, PEAK_FACTORS[shape])
+        plan = plan.with_dsp_durations(np.maximum(need, plan.dsp_durations))
+
+    bounds = plan.phase_times()
+    if plan.duration / dt > 5e7:
+        raise ValidationError("dt", dt, f"a period giving at most 5e7 samples over {plan.duration} s")
+    n = int(math.floor(plan.duration / dt + 1e-9)) + 1
+    times = np.arange(n) * dt
+    pts = plan.support_points()
+    n_sw = plan.n_swings
+    soles = [plan.foot_shape.corners(f.position, f.yaw) for f in plan.footsteps]
+    # DSP j (j = 0..n) stands on footsteps j and j+1; SSP j (j < n) on footstep j+1.
+    polygons = [_hull(np.vstack([soles[j], soles[j + 1]])) for j in range(n_sw + 1)]
+    polygons += [soles[j + 1] for j in range(n_sw)]
+
+    # Segment of each sample: 0 initial rest, 2j+1 DSP j, 2j+2 SSP j, 2n+2 final rest.
+    seg = np.clip(np.searchsorted(bounds, times + 1e-9 * dt, side="right") - 1, 0, len(bounds) - 2)
+    j = np.clip((seg - 1) // 2, 0, n_sw)  # the transfer (DSP) index of the segment
+    in_ssp = (seg % 2 == 0) & (seg > 0) & (seg < 2 * n_sw + 2)
+    dsp = np.asarray(plan.dsp_durations)[j]
+    u = np.where(dsp > 0, (times - bounds[2 * j + 1]) / np.where(dsp > 0, dsp, 1.0), 1.0)
+    u = np.clip(u, 0.0, 1.0)
+    u[seg == 0] = 0.0
+    u[seg >= 2 * n_sw + 2] = 1.0
+    u[in_ssp] = 1.0
+    w = _blend(shape, u)[:, None]
+    zmp = pts[j] + w * (pts[j + 1] - pts[j])
+    phase = np.where(in_ssp, SINGLE_SUPPORT, DOUBLE_SUPPORT).astype(np.int8)
+    support = np.where(in_ssp, n_sw + 1 + j, j).astype(np.int64)
+    swing = np.where(seg == 0, -1, j).astype(np.int64)
+    for arr in (times, zmp, phase, support, swing):
+        arr.setflags(write=False)
+    return ZmpReference(
+        times=times,
+        zmp=zmp,
+        phase=phase,
+        support_index=support,
+        polygons=tuple(polygons),
+        swing_index=swing,
+        dt=dt,
+        shape=shape,
+        plan=plan,
+    )

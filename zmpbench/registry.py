@@ -1,0 +1,177 @@
+"""The pattern-generator interface and the registry that finds generators by name.
+
+A generator is a subclass of :class:`PatternGenerator` with a class attribute ``name``, a frozen
+dataclass ``Params`` of its parameters (defaults, units in the field docs, checks in
+``__post_init__``) and two methods: :meth:`PatternGenerator.setup` (gains, kernels, solver
+set-up for one model and sampling period) and :meth:`PatternGenerator.compute` (the CoM states on
+every sample). :meth:`PatternGenerator.generate` is the template that times both and returns a
+:class:`~zmpbench.trajectory.Trajectory`.
+
+Generators are found through the entry-point group ``zmpbench.generators`` (the built-in ones are
+registered that way too, so this module imports none of them) or :func:`register` at run time.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+import warnings
+from abc import ABC, abstractmethod
+from importlib.metadata import entry_points
+from typing import Any, ClassVar
+
+import numpy as np
+
+from zmpbench.errors import ParameterError, UnknownGeneratorError
+from zmpbench.lipm import LIPM
+from zmpbench.reference import ZmpReference
+from zmpbench.trajectory import Trajectory
+
+ENTRY_POINT_GROUP = "zmpbench.generators"
+
+
+@dataclasses.dataclass(frozen=True)
+class CoMStates:
+    """What :meth:`PatternGenerator.compute` returns: per sample (n, 2) arrays.
+
+    ``zmp`` is the ZMP of the generator's own model (e.g. ``C X`` of the cart-table model).
+    """
+
+    com: np.ndarray
+    com_velocity: np.ndarray
+    com_acceleration: np.ndarray
+    com_jerk: np.ndarray
+    zmp: np.ndarray
+
+
+@dataclasses.dataclass(frozen=True)
+class NoParams:
+    """A generator without parameters."""
+
+
+class PatternGenerator(ABC):
+    """Base class of every walking pattern generator.
+
+    Subclasses set ``name`` and ``Params`` and implement :meth:`setup` and :meth:`compute`;
+    :meth:`compute_online` may be overridden to compute tick by tick as a controller would.
+    """
+
+    name: ClassVar[str] = ""
+    Params: ClassVar[type] = NoParams
+
+    def __init__(self, **params: Any) -> None:
+        known = {f.name for f in dataclasses.fields(self.Params)}
+        for key, value in params.items():
+            if key not in known:
+                raise ParameterError(
+                    f"{self.name}.{key}", value, f"a parameter among {sorted(known) or 'none'}"
+                )
+        self.params = self.Params(**params)
+
+    @classmethod
+    def parameters(cls) -> dict[str, Any]:
+        """Parameter names and their defaults."""
+        out = {}
+        for f in dataclasses.fields(cls.Params):
+            if f.default is not dataclasses.MISSING:
+                out[f.name] = f.default
+            elif f.default_factory is not dataclasses.MISSING:
+                out[f.name] = f.default_factory()
+            else:
+                out[f.name] = None
+        return out
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({self.params})"
+
+    @abstractmethod
+    def setup(self, model: LIPM, dt: float) -> Any:
+        """Everything that depends only on the model and the period (gains, kernels, solvers)."""
+
+    @abstractmethod
+    def compute(self, reference: ZmpReference, model: LIPM, prepared: Any) -> CoMStates:
+        """CoM states on every sample of ``reference`` (the whole walk at once)."""
+
+    def compute_online(self, reference: ZmpReference, model: LIPM, prepared: Any) -> CoMStates:
+        """Like :meth:`compute`, one control tick at a time. Default: the offline computation."""
+        return self.compute(reference, model, prepared)
+
+    def generate(self, reference: ZmpReference, model: LIPM, online: bool = False) -> Trajectory:
+        """Generate the CoM trajectory that tracks ``reference`` on ``model``, timed."""
+        t0 = time.perf_counter()
+        prepared = self.setup(model, reference.dt)
+        t1 = time.perf_counter()
+        run = self.compute_online if online else self.compute
+        states = run(reference, model, prepared)
+        t2 = time.perf_counter()
+        return Trajectory(
+            times=reference.times,
+            com=states.com,
+            com_velocity=states.com_velocity,
+            com_acceleration=states.com_acceleration,
+            com_jerk=states.com_jerk,
+            zmp=states.zmp,
+            reference=reference,
+            model=model,
+            generator=self.name,
+            params=dataclasses.asdict(self.params),
+            setup_time=t1 - t0,
+            compute_time=t2 - t1,
+            online=online,
+        )
+
+
+_registry: dict[str, type[PatternGenerator]] = {}
+_entry_points_loaded = False
+
+
+def register(cls: type[PatternGenerator]) -> type[PatternGenerator]:
+    """Register a generator class under ``cls.name`` (usable as a class decorator)."""
+    if not (isinstance(cls, type) and issubclass(cls, PatternGenerator)):
+        raise TypeError(f"{cls!r} is not a PatternGenerator subclass")
+    if not cls.name:
+        raise ValueError(f"{cls.__name__} has no name")
+    _registry[cls.name] = cls
+    return cls
+
+
+def _load_entry_points() -> None:
+    global _entry_points_loaded
+    if _entry_points_loaded:
+        return
+    _entry_points_loaded = True
+    for ep in entry_points(group=ENTRY_POINT_GROUP):
+        if ep.name in _registry:
+            continue
+        try:
+            cls = ep.load()
+        except Exception as exc:  # a broken plug-in must not hide the others
+            warnings.warn(f"generator plug-in {ep.name!r} failed to load: {exc}", stacklevel=2)
+            continue
+        if getattr(cls, "name", None) != ep.name:
+            warnings.warn(
+                f"generator plug-in {ep.name!r} loads {cls!r} whose name is "
+                f"{getattr(cls, 'name', None)!r}; registered under {ep.name!r}",
+                stacklevel=2,
+            )
+        _registry[ep.name] = cls
+
+
+def list_generators() -> list[str]:
+    """Names of every registered generator, sorted."""
+    _load_entry_points()
+    return sorted(_registry)
+
+
+def generator_class(name: str) -> type[PatternGenerator]:
+    """The class registered under ``name``; :class:`UnknownGeneratorError` lists the known ones."""
+    _load_entry_points()
+    try:
+        return _registry[name]
+    except KeyError:
+        raise UnknownGeneratorError(name, sorted(_registry)) from None
+
+
+def get_generator(name: str, **params: Any) -> PatternGenerator:
+    """A generator instance by registered name, with ``params`` checked by its ``Params``."""
+    return generator_class(name)(**params)

@@ -1,0 +1,73 @@
+"""The generated CoM trajectory and everything needed to judge it."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from zmpbench.lipm import LIPM, derivatives_from_positions  # noqa: F401 (re-export)
+from zmpbench.reference import ZmpReference
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """A CoM trajectory on the samples of its ZMP reference.
+
+    All arrays have shape (n, 2): columns x and y, in the reference's frame.
+
+    Attributes:
+        times: sample times, shape (n,) [s].
+        com: CoM position [m] (at constant height ``model.com_height``).
+        com_velocity: [m/s].
+        com_acceleration: [m/s^2].
+        com_jerk: [m/s^3].
+        zmp: the ZMP the model gives from this CoM [m] (Eqs. 1-2, or the generator's discrete
+            model, see the generator's docs).
+        reference: the ZMP reference the generator tracked, with its support polygons.
+        model: the LIPM the generator used.
+        generator: the registered name of the generator.
+        params: the generator's parameters.
+        setup_time: wall time of the set-up (gains, kernels, solver set-up) [s].
+        compute_time: wall time of generating all samples, set-up excluded [s].
+        online: whether the samples were computed tick by tick, as a controller would.
+    """
+
+    times: np.ndarray
+    com: np.ndarray
+    com_velocity: np.ndarray
+    com_acceleration: np.ndarray
+    com_jerk: np.ndarray
+    zmp: np.ndarray
+    reference: ZmpReference
+    model: LIPM
+    generator: str
+    params: Mapping[str, Any] = field(default_factory=dict)
+    setup_time: float = 0.0
+    compute_time: float = 0.0
+    online: bool = False
+
+    def __post_init__(self) -> None:
+        n = len(self.reference)
+        for name in ("com", "com_velocity", "com_acceleration", "com_jerk", "zmp"):
+            arr = np.asarray(getattr(self, name), dtype=float)
+            if arr.shape != (n, 2):
+                raise ValueError(f"Trajectory.{name} has shape {arr.shape}, expected ({n}, 2)")
+            arr.setflags(write=False)
+            object.__setattr__(self, name, arr)
+
+    def __len__(self) -> int:
+        return int(self.times.size)
+
+    @property
+    def dt(self) -> float:
+        """Sampling period [s]."""
+        return self.reference.dt
+
+    @property
+    def compute_time_per_sample(self) -> float:
+        """Generation wall time per sample, set-up excluded [s]."""
+        return self.compute_time / max(len(self), 1)
+
