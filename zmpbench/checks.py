@@ -57,9 +57,7 @@ def in_range(
     return v
 
 
-def integer(
-    name: str, value: Any, low: int, high: int | None = None, error=ValidationError
-) -> int:
+def integer(name: str, value: Any, low: int, high: int | None = None, error=ValidationError) -> int:
     """``value`` as an int in [low, high] (high None: no upper limit), or ``error``."""
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
         raise error(name, value, "an integer")

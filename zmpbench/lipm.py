@@ -24,7 +24,6 @@ from zmpbench.checks import positive
 GRAVITY = 9.8066
 
 
-
 @dataclass(frozen=True)
 class CartTable:
     """Discrete cart-table model with jerk input, sampled with period ``dt``.

@@ -114,7 +114,7 @@ class FootstepPlan:
     footsteps: tuple[Footstep, ...]
     ssp_durations: tuple[float, ...]
     dsp_durations: tuple[float, ...]
-    initial_rest: float = 0.5
+    initial_rest: float = 1.0
     final_rest: float = 1.0
     foot_shape: FootShape = field(default_factory=FootShape)
     zmp_speed_limit: tuple[float, float] | None = None
@@ -147,7 +147,9 @@ class FootstepPlan:
         object.__setattr__(
             self, "initial_rest", non_negative("initial_rest", self.initial_rest, PlanError)
         )
-        object.__setattr__(self, "final_rest", non_negative("final_rest", self.final_rest, PlanError))
+        object.__setattr__(
+            self, "final_rest", non_negative("final_rest", self.final_rest, PlanError)
+        )
         if self.zmp_speed_limit is not None:
             lim = finite_vector("zmp_speed_limit", self.zmp_speed_limit, 2, PlanError)
             for axis, v in zip("xy", lim, strict=True):
@@ -203,7 +205,7 @@ class FootstepPlan:
         dsp_duration: float = 0.2,
         *,
         first_swing: str = "right",
-        initial_rest: float = 0.5,
+        initial_rest: float = 1.0,
         final_rest: float = 1.0,
         foot_shape: FootShape | None = None,
     ) -> FootstepPlan:
@@ -241,7 +243,9 @@ class FootstepPlan:
             foot_shape=foot_shape or FootShape(),
         )
 
-    def with_dsp_durations(self, dsp: Sequence[float], keep_step_duration: bool = True) -> FootstepPlan:
+    def with_dsp_durations(
+        self, dsp: Sequence[float], keep_step_duration: bool = True
+    ) -> FootstepPlan:
         """A copy with new DSP durations; by default each SSP shrinks so the step duration holds.
 
         Raises :class:`PlanError` naming the swing whose SSP would vanish.
@@ -262,7 +266,9 @@ class FootstepPlan:
                     )
         return replace(self, dsp_durations=dsp, ssp_durations=tuple(ssp))
 
-    def required_dsp(self, zmp_speed_limit: Sequence[float], peak_factor: float = 1.0) -> np.ndarray:
+    def required_dsp(
+        self, zmp_speed_limit: Sequence[float], peak_factor: float = 1.0
+    ) -> np.ndarray:
         """Shortest DSP of each transfer for a ZMP speed bound (Eqs. 11-12) [s].
 
         ``t_DSP = peak_factor * max(|dx| / vx_max, |dy| / vy_max)`` for the transfer between
@@ -290,9 +296,7 @@ class FootstepPlan:
         ``max_com_speed`` is one value for both axes or (x, y) [m/s].
         """
         speeds = np.broadcast_to(np.asarray(max_com_speed, dtype=float), (2,))
-        limit = tuple(
-            max_zmp_speed(com_height, max_jerk, float(v), gravity) for v in speeds
-        )
+        limit = tuple(max_zmp_speed(com_height, max_jerk, float(v), gravity) for v in speeds)
         plan = self.with_dsp_durations(self.required_dsp(limit, peak_factor))
         return replace(plan, zmp_speed_limit=limit)
 

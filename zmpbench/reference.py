@@ -90,7 +90,9 @@ class ZmpReference:
         if z.ndim == 1:
             z = np.column_stack([z, np.zeros_like(z)])
         if z.ndim != 2 or z.shape[1] != 2 or z.shape[0] < 3 or not np.all(np.isfinite(z)):
-            raise ValidationError("zmp", f"array of shape {z.shape}", "finite (n, 2) samples, n >= 3")
+            raise ValidationError(
+                "zmp", f"array of shape {z.shape}", "finite (n, 2) samples, n >= 3"
+            )
         if polygon is None:
             lo, hi = z.min(axis=0) - 0.05, z.max(axis=0) + 0.05
             polygon = np.array([[hi[0], lo[1]], [hi[0], hi[1]], [lo[0], hi[1]], [lo[0], lo[1]]])
@@ -105,7 +107,9 @@ class ZmpReference:
         for arr in arrays:
             arr.setflags(write=False)
         times, zz, phase, support, swing = arrays
-        return cls(times, zz, phase, support, (np.asarray(polygon, float),), swing, dt, "samples", None)
+        return cls(
+            times, zz, phase, support, (np.asarray(polygon, float),), swing, dt, "samples", None
+        )
 
     def __len__(self) -> int:
         return int(self.times.size)
@@ -168,7 +172,9 @@ def zmp_reference(plan: FootstepPlan, dt: float, shape: str = "linear") -> ZmpRe
 
     bounds = plan.phase_times()
     if plan.duration / dt > 5e7:
-        raise ValidationError("dt", dt, f"a period giving at most 5e7 samples over {plan.duration} s")
+        raise ValidationError(
+            "dt", dt, f"a period giving at most 5e7 samples over {plan.duration} s"
+        )
     n = int(math.floor(plan.duration / dt + 1e-9)) + 1
     times = np.arange(n) * dt
     pts = plan.support_points()

@@ -70,4 +70,3 @@ class Trajectory:
     def compute_time_per_sample(self) -> float:
         """Generation wall time per sample, set-up excluded [s]."""
         return self.compute_time / max(len(self), 1)
-

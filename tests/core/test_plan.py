@@ -52,7 +52,7 @@ def test_straight_walk_structure():
     np.testing.assert_allclose(plan.step_durations(), 1.5)
     times = plan.phase_times()
     assert np.all(np.diff(times) >= 0)
-    assert plan.duration == pytest.approx(0.5 + 5 * 1.5 + 0.2 + 1.0)
+    assert plan.duration == pytest.approx(1.0 + 5 * 1.5 + 0.2 + 1.0)
     np.testing.assert_allclose(plan.support_points()[-1], [0.4, 0.0], atol=1e-12)
 
 

@@ -105,4 +105,6 @@ def test_from_samples_validates_and_defaults_polygon():
 
 def test_polygon_margin_of_square():
     square = np.array([[1, -1], [1, 1], [-1, 1], [-1, -1]], dtype=float)
-    np.testing.assert_allclose(polygon_margin(square, np.array([[0, 0], [0.5, 0], [2, 0]])), [1, 0.5, -1])
+    np.testing.assert_allclose(
+        polygon_margin(square, np.array([[0, 0], [0.5, 0], [2, 0]])), [1, 0.5, -1]
+    )

@@ -53,7 +53,12 @@ def echo():
 
 def test_builtin_generators_are_registered_through_entry_points():
     names = zmpbench.list_generators()
-    for expected in ("convolution_sum", "convolution_sum_recursive", "preview_control", "linear_mpc"):
+    for expected in (
+        "convolution_sum",
+        "convolution_sum_recursive",
+        "preview_control",
+        "linear_mpc",
+    ):
         assert expected in names
 
 
