@@ -1,0 +1,1 @@
+"""Robot models used by zmpbench."""

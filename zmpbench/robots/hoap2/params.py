@@ -1,0 +1,531 @@
+"""HOAP-2 (Fujitsu) figures as Python data: the single source of the shipped URDF and the kinematics.
+
+Sources (transcribed by hand from the project's ``robots/hoap2/parameters.yaml``; that file is not
+read at run time):
+
+* V6 = Choreonoid/OpenHRP body description ``hoap2prim.body`` (repository hinataros/V6): link tree,
+  joint positions, masses, CoMs, full inertia tensors and the leg joint limits.
+* Webots = the Webots HOAP-2 model (cyberbotics/webots, ``projects/robots/fujitsu/hoap2``):
+  upper-body joint limits, the chest, the pelvis inertia, the hands, the actuator limits.
+
+Choices (see ``docs/hoap2_model.md`` for the reasons):
+
+* Chest (``TORSO``): the Webots chest, 2.37622 kg, instead of V6's 1.59374 kg (V6's TORSO figures are
+  kept as :data:`V6_TORSO` for reference). With it and the Webots hands the robot weighs
+  :data:`TOTAL_MASS_KG` = 7.12004 kg (maker: about 7 kg; Webots sums to 7.158 kg; V6 to 6.243 kg).
+* Pelvis (``ROOT``) inertia: the Webots pelvis tensor; V6's ROOT tensor is a lumped
+  pelvis+torso+head figure, wrong for the 0.498 kg pelvis alone. Mass and CoM stay V6's.
+* Hands (``RHAND``/``LHAND``, not in V6): one X joint 0.1 m beyond the elbow, 0.0472 kg (Webots).
+  Their CoM (0.02 m beyond the joint) and inertia (solid box 0.04 x 0.02 x 0.03 m) are assumptions.
+* Leg limits: V6 lists the right leg's ranges for both legs; the left leg's yaw (Z) and roll (X) ranges
+  are mirrored (``[lo, hi] -> [-hi, -lo]``) because both legs use the same +Z/+X axes. Webots does the
+  same (its left hip yaw/roll ranges are the mirror of the right ones). Upper body: Webots ranges
+  (given for the left side); the right arm's Z/X ranges are mirrored.
+* Waist: the model's ``waist_pitch`` turns the chest about +Y of the pelvis (positive = bend forward),
+  range [-1, 90] deg. Webots states the same joint as a rotation of the pelvis about (0, -1, 0) of the
+  chest (its root is the chest), which is the same motion with the same sign.
+* V6 rotorInertia values are left out (implausible as armature).
+
+Conventions: metres, kilograms, kg m^2, radians in the data below unless a name ends in ``_deg``.
+Frame x forward, y left, z up. ``ROOT`` is the pelvis, its origin midway between the hip joints. Every
+link frame is parallel to its parent's at zero joint angles; ``origin`` is the joint position in the
+parent frame, ``com`` the centre of mass in the link frame, ``inertia`` the tensor about the CoM in
+link axes (matrix entries, so ``ixy`` is the (0, 1) entry of the tensor).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+Axis = Literal["X", "Y", "Z"]
+JointType = Literal["floating", "revolute", "fixed"]
+
+AXIS_VECTORS: dict[str, tuple[float, float, float]] = {
+    "X": (1.0, 0.0, 0.0),
+    "Y": (0.0, 1.0, 0.0),
+    "Z": (0.0, 0.0, 1.0),
+}
+
+
+@dataclass(frozen=True)
+class Inertia:
+    """Inertia tensor about the CoM, in link axes (kg m^2); off-diagonals are matrix entries."""
+
+    ixx: float
+    ixy: float
+    ixz: float
+    iyy: float
+    iyz: float
+    izz: float
+
+    def matrix(self) -> np.ndarray:
+        """Return the symmetric 3x3 tensor (kg m^2)."""
+        return np.array(
+            [
+                [self.ixx, self.ixy, self.ixz],
+                [self.ixy, self.iyy, self.iyz],
+                [self.ixz, self.iyz, self.izz],
+            ]
+        )
+
+
+ZERO_INERTIA = Inertia(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class Box:
+    """Primitive box shape: full edge lengths ``size`` (m), centre ``centre`` in the link frame (m)."""
+
+    size: tuple[float, float, float]
+    centre: tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class Sphere:
+    """Primitive sphere shape: ``radius`` (m), centre ``centre`` in the link frame (m)."""
+
+    radius: float
+    centre: tuple[float, float, float]
+
+
+Shape = Box | Sphere
+
+
+@dataclass(frozen=True)
+class LinkSpec:
+    """One link and the joint that connects it to its parent.
+
+    Attributes:
+        name: link name (V6 names where V6 has the link).
+        parent: parent link name, ``None`` for the pelvis.
+        joint: joint name (``None`` for the pelvis).
+        joint_type: ``"floating"``, ``"revolute"`` or ``"fixed"``.
+        axis: joint axis in the link frame (``None`` unless revolute).
+        origin: joint position in the parent link's frame (m).
+        mass: kg.
+        com: centre of mass in the link frame (m).
+        inertia: tensor about the CoM (kg m^2).
+        limit_deg: joint range (deg), ``None`` unless revolute.
+        collision: primitive collision boxes (m), also used as visuals.
+        source: where the figures come from.
+    """
+
+    name: str
+    parent: str | None
+    joint: str | None
+    joint_type: JointType
+    axis: Axis | None
+    origin: tuple[float, float, float]
+    mass: float = 0.0
+    com: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    inertia: Inertia = ZERO_INERTIA
+    limit_deg: tuple[float, float] | None = None
+    collision: tuple[Shape, ...] = ()
+    source: str = "V6"
+
+    @property
+    def limit_rad(self) -> tuple[float, float] | None:
+        """Joint range in radians, or ``None``."""
+        if self.limit_deg is None:
+            return None
+        return (math.radians(self.limit_deg[0]), math.radians(self.limit_deg[1]))
+
+
+def mirror_range(r: tuple[float, float]) -> tuple[float, float]:
+    """Mirror a joint range about zero: ``[lo, hi] -> [-hi, -lo]`` (for X/Z joints of the other side)."""
+    return (-r[1], -r[0])
+
+
+# --- sole, sensors, actuators ------------------------------------------------------------------
+ANKLE_TO_SOLE_M = 0.037  # V6: sole surface (ground contact plane) below the ankle axes
+SOLE_SIZE_M = (0.098, 0.063)  # V6: length x width
+SOLE_CENTRE_AHEAD_M = 0.009  # V6: sole centre ahead of the ankle axis
+SOLE_PLATE_THICKNESS_M = 0.008  # model choice: the rigid sole plate, above the sensor pads
+# Sensor pads are small spheres (model choice): PyBullet puts a single contact point under a sphere's
+# centre, whereas a box pad on a plane got one point at a corner, 5 mm off the pad centre.
+PAD_RADIUS_M = 0.002
+# Sensor pad centres relative to the sole centre (model choice; the real positions are unpublished):
+# order front-left, front-right, rear-left, rear-right.
+SENSOR_OFFSETS_M: tuple[tuple[float, float], ...] = (
+    (0.040, 0.025),
+    (0.040, -0.025),
+    (-0.040, 0.025),
+    (-0.040, -0.025),
+)
+SENSOR_NAMES = ("FL", "FR", "RL", "RR")
+
+MAX_TORQUE_NM = 9.0  # Webots actuator figure (generic, not a datasheet)
+MAX_VELOCITY_RAD_S = 5.0  # Webots actuator figure
+WEBOTS_POSITION_P = 10.0  # Webots' default motor P gain (1/s): commanded velocity = P * error
+
+# --- lengths used by the kinematics ------------------------------------------------------------
+HIP_Y_M = 0.039  # hip joint y offset from ROOT (V6)
+THIGH_M = 0.1  # V6
+SHANK_M = 0.1  # V6
+
+# Walking crouch of the Webots HOAP-2 example (deg) and the recorded walk's start pose.
+WALK_POSE_WEBOTS_DEG = {
+    "hip_pitch": -20.0,
+    "knee": 40.0,
+    "ankle_pitch": -22.0,
+    "shoulder_pitch": 90.0,
+    "shoulder_roll": 10.0,
+    "elbow": -25.0,
+}
+
+# --- leg limits (deg): V6, right leg; left yaw/roll mirrored ----------------------------------------
+_R_LEG_LIMITS = {
+    "hip_yaw": (-90.0, 30.0),
+    "hip_roll": (-30.0, 15.0),
+    "hip_pitch": (-81.0, 70.0),
+    "knee": (0.0, 129.0),
+    "ankle_pitch": (-60.0, 60.0),
+    "ankle_roll": (-24.0, 24.0),
+}
+LEG_JOINT_SUFFIXES = ("hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll")
+LEG_AXES: tuple[Axis, ...] = ("Z", "X", "Y", "Y", "Y", "X")
+_MIRRORED_LEG = {"hip_yaw", "hip_roll", "ankle_roll"}  # Z or X axes
+
+# --- upper-body limits (deg): Webots, left side; right arm Z/X mirrored ----------------------------
+_L_ARM_LIMITS = {
+    "shoulder_pitch": (-91.0, 151.0),  # Y; arms forward at 0, down at +90
+    "shoulder_roll": (-1.0, 96.0),  # Z
+    "upper_arm_yaw": (-91.0, 91.0),  # X
+    "elbow": (-115.0, 1.0),  # Y
+    "hand": (-60.0, 60.0),  # X
+}
+ARM_JOINT_SUFFIXES = ("shoulder_pitch", "shoulder_roll", "upper_arm_yaw", "elbow", "hand")
+_MIRRORED_ARM = {"shoulder_roll", "upper_arm_yaw", "hand"}
+WAIST_LIMIT_DEG = (-1.0, 90.0)
+NECK_PAN_LIMIT_DEG = (-60.0, 60.0)
+NECK_TILT_LIMIT_DEG = (-15.0, 60.0)
+
+
+def leg_limits_deg(side: Literal["R", "L"]) -> dict[str, tuple[float, float]]:
+    """Joint ranges (deg) of one leg, keyed by joint suffix (``"hip_yaw"``...)."""
+    if side == "R":
+        return dict(_R_LEG_LIMITS)
+    return {k: (mirror_range(v) if k in _MIRRORED_LEG else v) for k, v in _R_LEG_LIMITS.items()}
+
+
+def arm_limits_deg(side: Literal["R", "L"]) -> dict[str, tuple[float, float]]:
+    """Joint ranges (deg) of one arm, keyed by joint suffix."""
+    if side == "L":
+        return dict(_L_ARM_LIMITS)
+    return {k: (mirror_range(v) if k in _MIRRORED_ARM else v) for k, v in _L_ARM_LIMITS.items()}
+
+
+# --- link table ----------------------------------------------------------------------------------
+def _box_inertia(m: float, size: tuple[float, float, float]) -> Inertia:
+    a, b, c = size
+    return Inertia(
+        m * (b * b + c * c) / 12, 0.0, 0.0, m * (a * a + c * c) / 12, 0.0, m * (a * a + b * b) / 12
+    )
+
+
+HAND_MASS_KG = 0.0472  # Webots
+HAND_COM_M = (0.02, 0.0, 0.0)  # assumption
+HAND_BOX_M = (0.04, 0.02, 0.03)  # assumption (inertia and collision)
+HAND_JOINT_BEYOND_ELBOW_M = 0.1  # Webots
+
+V6_TORSO = {
+    "mass": 1.59374,
+    "com": (-0.0826368, 1.19112e-05, 0.0860519),
+    "inertia": Inertia(0.00477151, -7.27252e-05, 0.000549937, 0.0053364, 5.71186e-05, 0.00551773),
+}
+V6_ROOT_INERTIA = Inertia(0.0295574, -4.37461e-05, 0.0176377, 0.0456095, 4.46169e-05, 0.0222955)
+
+_LEG_DATA = {
+    # name: (mass, com, inertia) -- V6
+    "RLEG1": (0.039388, (0.00383869, 4.05183e-10, 0.0219162),
+              Inertia(9.5769e-06, -2.48926e-12, 1.29806e-06, 2.77458e-05, 1.0806e-12, 2.37104e-05)),
+    "RLEG2": (0.172696, (0.0034717, -0.00050103, -0.00328966),
+              Inertia(4.51904e-05, -3.28855e-07, 1.01226e-06, 5.5582e-05, 6.18885e-07, 6.31338e-05)),
+    "RLEG3": (0.438575, (0.0075828, -0.00142801, -0.0718179),
+              Inertia(0.000472676, -9.52495e-06, 1.44579e-05, 0.000435755, 1.3233e-05, 0.000231713)),
+    "RLEG4": (0.285982, (0.011724, -0.00282151, -0.0429165),
+              Inertia(0.000295317, -8.29468e-06, -3.29998e-06, 0.000225932, 4.55079e-06, 0.000184076)),
+    "RLEG5": (0.171128, (0.00465209, -0.000732177, 0.00324289),
+              Inertia(4.59388e-05, -5.54424e-07, -4.08202e-07, 5.11179e-05, -7.20727e-08, 5.94587e-05)),
+    "RLEG6": (0.136753, (0.00382498, -7.8596e-05, -0.0248732),
+              Inertia(5.97968e-05, -3.80602e-07, 1.70683e-05, 0.000139643, 7.14057e-08, 0.000155016)),
+    "LLEG1": (0.039388, (0.00383869, 4.05183e-10, 0.0219162),
+              Inertia(9.5769e-06, -2.48926e-12, 1.29805e-06, 2.77458e-05, 1.0806e-12, 2.37104e-05)),
+    "LLEG2": (0.172696, (0.0034717, 0.000632384, -0.00328965),
+              Inertia(4.51248e-05, 3.50678e-07, 1.01227e-06, 5.5582e-05, -2.93348e-07, 6.30681e-05)),
+    "LLEG3": (0.438537, (0.00757808, 0.00134158, -0.0719284),
+              Inertia(0.000473478, 1.0435e-05, 1.49663e-05, 0.000436352, -1.45158e-05, 0.000231801)),
+    "LLEG4": (0.285827, (0.0117224, 0.00297258, -0.0429459),
+              Inertia(0.000291216, 8.3792e-06, -2.84645e-06, 0.00022281, -4.79234e-06, 0.000182049)),
+    "LLEG5": (0.171128, (0.0046521, 0.000781358, 0.00324289),
+              Inertia(4.59261e-05, 6.5051e-07, -4.08202e-07, 5.11179e-05, 4.99529e-07, 5.94459e-05)),
+    "LLEG6": (0.136753, (0.00382498, -7.8596e-05, -0.0248732),
+              Inertia(5.97968e-05, -3.80602e-07, 1.70683e-05, 0.000139643, 7.14057e-08, 0.000155016)),
+}  # fmt: skip
+
+_ARM_DATA = {
+    "RARM1": (0.199031, (5.69887e-05, 0.0110127, -0.0359362),
+              Inertia(0.000142087, -7.51591e-08, 5.7584e-08, 0.000117938, -3.3901e-05, 6.52462e-05)),
+    "RARM2": (0.201439, (0.00991178, -1.0018e-05, -0.00228432),
+              Inertia(0.000135628, -2.71682e-07, 1.53672e-05, 0.000153251, 2.07022e-07, 7.07822e-05)),
+    "RARM3": (0.220645, (0.0686287, 0.00296507, 7.84674e-05),
+              Inertia(5.65823e-05, 8.27732e-07, -1.85832e-08, 0.000109558, -9.41629e-08, 0.000122386)),
+    "RARM4": (0.167552, (0.0462381, 0.00506259, -0.00529589),
+              Inertia(3.4078e-05, 1.85149e-05, -2.40293e-06, 0.000270963, -1.29926e-06, 0.000280658)),
+    "LARM1": (0.199031, (-5.69861e-05, -0.0110127, -0.0359362),
+              Inertia(0.000142087, -7.51502e-08, -5.75829e-08, 0.000117938, 3.3901e-05, 6.52462e-05)),
+    "LARM2": (0.201439, (0.00991178, -0.00010261, -0.00228305),
+              Inertia(0.000135627, 1.60475e-07, 1.53617e-05, 0.000153253, 2.49619e-07, 7.07801e-05)),
+    "LARM3": (0.218287, (0.0683622, -0.00294852, -2.62502e-05),
+              Inertia(5.56209e-05, -8.96281e-07, -2.30691e-07, 0.000107647, -2.35113e-07, 0.000120095)),
+    "LARM4": (0.167592, (0.0462509, -0.00506689, -0.00529948),
+              Inertia(3.4073e-05, -1.84659e-05, -2.39305e-06, 0.000271298, 1.29841e-06, 0.000281004)),
+}  # fmt: skip
+
+# Collision primitives (model choice; the pelvis/hip boxes follow the Webots boxes' sizes).
+_THIGH_BOX = Box((0.05, 0.055, 0.06), (0.008, 0.0, -0.05))
+_SHANK_BOX = Box((0.05, 0.055, 0.06), (0.008, 0.0, -0.05))
+_HIP_BOX = Box((0.043, 0.054, 0.03), (0.0, 0.0, 0.0))
+_FOOT_BOX = Box((0.07, 0.05, 0.016), (SOLE_CENTRE_AHEAD_M, 0.0, -0.019))
+_PLATE_BOX = Box(
+    (SOLE_SIZE_M[0], SOLE_SIZE_M[1], SOLE_PLATE_THICKNESS_M),
+    (SOLE_CENTRE_AHEAD_M, 0.0, -ANKLE_TO_SOLE_M + 2 * PAD_RADIUS_M + SOLE_PLATE_THICKNESS_M / 2),
+)
+_PAD = Sphere(PAD_RADIUS_M, (0.0, 0.0, PAD_RADIUS_M))
+
+
+def _leg_links(side: Literal["R", "L"]) -> list[LinkSpec]:
+    s = "r" if side == "R" else "l"
+    y = -HIP_Y_M if side == "R" else HIP_Y_M
+    lim = leg_limits_deg(side)
+    origins = [
+        (0.0, y, 0.0),
+        (0.0, 0.0, 0.0),
+        (0.0, 0.0, 0.0),
+        (0.0, 0.0, -THIGH_M),
+        (0.0, 0.0, -SHANK_M),
+        (0.0, 0.0, 0.0),
+    ]
+    coll: list[tuple[Shape, ...]] = [
+        (),
+        (_HIP_BOX,),
+        (_THIGH_BOX,),
+        (_SHANK_BOX,),
+        (),
+        (_FOOT_BOX, _PLATE_BOX),
+    ]
+    links = []
+    parent = "ROOT"
+    for i, (suffix, axis) in enumerate(zip(LEG_JOINT_SUFFIXES, LEG_AXES, strict=True)):
+        name = f"{side}LEG{i + 1}"
+        m, c, inertia = _LEG_DATA[name]
+        links.append(
+            LinkSpec(
+                name,
+                parent,
+                f"{s}leg_{suffix}",
+                "revolute",
+                axis,
+                origins[i],
+                m,
+                c,
+                inertia,
+                lim[suffix],
+                coll[i],
+            )
+        )
+        parent = name
+    ee = f"{side}LEGEE"
+    links.append(
+        LinkSpec(ee, parent, f"{s}leg_sole_fixed", "fixed", None, (0.0, 0.0, -ANKLE_TO_SOLE_M))
+    )
+    for sname, (dx, dy) in zip(SENSOR_NAMES, SENSOR_OFFSETS_M, strict=True):
+        links.append(
+            LinkSpec(
+                f"{side}LEG_FSR_{sname}",
+                ee,
+                f"{s}leg_fsr_{sname.lower()}_fixed",
+                "fixed",
+                None,
+                (SOLE_CENTRE_AHEAD_M + dx, dy, 0.0),
+                collision=(_PAD,),
+                source="model choice",
+            )
+        )
+    return links
+
+
+def _arm_links(side: Literal["R", "L"]) -> list[LinkSpec]:
+    s = "r" if side == "R" else "l"
+    y = -0.0995 if side == "R" else 0.0995
+    lim = arm_limits_deg(side)
+    axes: tuple[Axis, ...] = ("Y", "Z", "X", "Y")
+    origins = [(-0.034, y, 0.09), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.101, 0.0, 0.0)]
+    coll: list[tuple[Shape, ...]] = [
+        (Box((0.04, 0.03, 0.04), (0.0, 0.011 if side == "L" else -0.011, -0.02)),),
+        (),
+        (Box((0.07, 0.04, 0.04), (0.05, 0.0, 0.0)),),
+        (Box((0.07, 0.035, 0.035), (0.045, 0.0, 0.0)),),
+    ]
+    links = []
+    parent = "TORSO"
+    for i in range(4):
+        name = f"{side}ARM{i + 1}"
+        m, c, inertia = _ARM_DATA[name]
+        suffix = ARM_JOINT_SUFFIXES[i]
+        links.append(
+            LinkSpec(
+                name,
+                parent,
+                f"{s}arm_{suffix}",
+                "revolute",
+                axes[i],
+                origins[i],
+                m,
+                c,
+                inertia,
+                lim[suffix],
+                coll[i],
+            )
+        )
+        parent = name
+    links.append(
+        LinkSpec(
+            f"{side}HAND",
+            parent,
+            f"{s}arm_hand",
+            "revolute",
+            "X",
+            (HAND_JOINT_BEYOND_ELBOW_M, 0.0, 0.0),
+            HAND_MASS_KG,
+            HAND_COM_M,
+            _box_inertia(HAND_MASS_KG, HAND_BOX_M),
+            lim["hand"],
+            (Box(HAND_BOX_M, HAND_COM_M),),
+            source="Webots (mass, joint); CoM and inertia assumed",
+        )
+    )
+    links.append(
+        LinkSpec(f"{side}ARMEE", parent, f"{s}arm_ee_fixed", "fixed", None, (0.10975, 0.0, 0.0))
+    )
+    return links
+
+
+def _build_links() -> tuple[LinkSpec, ...]:
+    root = LinkSpec(
+        "ROOT",
+        None,
+        None,
+        "floating",
+        None,
+        (0.0, 0.0, 0.0),
+        0.49768,
+        (0.008263, 0.000362639, 0.06056017),
+        Inertia(1.6e-5, 5e-6, 7.1e-5, 3.45e-4, -1e-6, 3.30e-4),
+        None,
+        (
+            Box((0.037, 0.1335, 0.0465), (0.0, 0.0, 0.055)),
+            Box((0.035, 0.025, 0.08), (0.0, 0.039, 0.0315)),
+            Box((0.035, 0.025, 0.08), (0.0, -0.039, 0.0315)),
+        ),
+        source="V6 mass and CoM; Webots pelvis inertia",
+    )
+    torso = LinkSpec(
+        "TORSO",
+        "ROOT",
+        "waist_pitch",
+        "revolute",
+        "Y",
+        (0.034, 0.0, 0.055),
+        2.37622,
+        (-0.030, 0.00028, 0.0672),
+        Inertia(0.008602, -1.6e-5, 4.78e-4, 0.011272, -3e-6, 0.009781),
+        WAIST_LIMIT_DEG,
+        (Box((0.08, 0.13, 0.12), (-0.034, 0.0, 0.09)),),
+        source="V6 joint position; Webots chest (mass, CoM, inertia) and range",
+    )
+    head1 = LinkSpec(
+        "HEAD1",
+        "TORSO",
+        "neck_pan",
+        "revolute",
+        "Z",
+        (-0.034, 0.0, 0.171),
+        0.0208892,
+        (0.0020678, 0.000598154, -0.0241957),
+        Inertia(9.51077e-06, -7.41228e-08, -1.05256e-06, 6.4049e-06, -3.02325e-07, 4.97111e-06),
+        NECK_PAN_LIMIT_DEG,
+        source="V6; Webots range",
+    )
+    head2 = LinkSpec(
+        "HEAD2",
+        "HEAD1",
+        "neck_tilt",
+        "revolute",
+        "Y",
+        (0.008, 0.0, 0.0),
+        0.0669886,
+        (0.000529518, -0.000235576, 0.00394438),
+        Inertia(3.20353e-05, -6.55641e-08, 5.0488e-06, 2.59511e-05, -4.54066e-08, 3.51472e-05),
+        NECK_TILT_LIMIT_DEG,
+        (Box((0.06, 0.07, 0.05), (0.0, 0.0, 0.02)),),
+        source="V6; Webots range",
+    )
+    return (
+        root,
+        *_leg_links("R"),
+        *_leg_links("L"),
+        torso,
+        *_arm_links("R"),
+        *_arm_links("L"),
+        head1,
+        head2,
+    )
+
+
+#: All links in URDF (and PyBullet index) order.
+LINKS: tuple[LinkSpec, ...] = _build_links()
+LINKS_BY_NAME: dict[str, LinkSpec] = {lk.name: lk for lk in LINKS}
+#: The 25 revolute joints in URDF order.
+JOINT_NAMES: tuple[str, ...] = tuple(
+    lk.joint for lk in LINKS if lk.joint_type == "revolute" and lk.joint
+)
+#: Total mass (kg) = sum of the link masses above (7.12004 kg).
+TOTAL_MASS_KG: float = float(sum(lk.mass for lk in LINKS))
+
+
+def leg_joint_names(side: Literal["R", "L"]) -> tuple[str, ...]:
+    """The six joint names of one leg, hip yaw first."""
+    s = "r" if side == "R" else "l"
+    return tuple(f"{s}leg_{k}" for k in LEG_JOINT_SUFFIXES)
+
+
+def walk_pose() -> dict[str, float]:
+    """The Webots example's walking crouch as model joint angles (rad), all other joints zero.
+
+    Hip pitch -20 deg, knee 40 deg, ankle pitch -22 deg (not -20: the pelvis is pitched 2 deg
+    forward, as on the real robot's start pose), shoulders 90 deg (arms down), shoulder roll
+    -10/+10 deg (right/left, outward), elbows -25 deg.
+    """
+    d = WALK_POSE_WEBOTS_DEG
+    q = dict.fromkeys(JOINT_NAMES, 0.0)
+    for s in ("r", "l"):
+        q[f"{s}leg_hip_pitch"] = math.radians(d["hip_pitch"])
+        q[f"{s}leg_knee"] = math.radians(d["knee"])
+        q[f"{s}leg_ankle_pitch"] = math.radians(d["ankle_pitch"])
+        q[f"{s}arm_shoulder_pitch"] = math.radians(d["shoulder_pitch"])
+        q[f"{s}arm_elbow"] = math.radians(d["elbow"])
+    q["rarm_shoulder_roll"] = -math.radians(d["shoulder_roll"])
+    q["larm_shoulder_roll"] = math.radians(d["shoulder_roll"])
+    return q
+
+
+def stand_pose() -> dict[str, float]:
+    """Straight-legged standing pose (rad): all joints zero except the shoulders at 90 deg (arms down)."""
+    q = dict.fromkeys(JOINT_NAMES, 0.0)
+    q["rarm_shoulder_pitch"] = q["larm_shoulder_pitch"] = math.radians(90.0)
+    return q
