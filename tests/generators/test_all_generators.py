@@ -40,7 +40,9 @@ def test_trajectory_shapes_and_metadata(trajectory):
     n = len(trajectory.reference)
     assert trajectory.com.shape == (n, 2)
     assert trajectory.generator in GENERATORS
-    assert set(trajectory.params) == set(zmpbench.generator_class(trajectory.generator).parameters())
+    assert set(trajectory.params) == set(
+        zmpbench.generator_class(trajectory.generator).parameters()
+    )
 
 
 @pytest.mark.parametrize("name", GENERATORS)

@@ -1,0 +1,306 @@
+"""ZMP preview control (Kajita et al. 2003) on the integrator-augmented cart-table (Katayama 1985).
+
+The cart-table model (``zmpbench.lipm``, Kajita 2003 Eqs. 6-8) is augmented with the ZMP error
+``e[k] = p[k] - p_ref[k]`` and written in increments (Katayama et al. 1985, as used by Kajita)::
+
+    Xa[k] = (e[k], dx[k]),   dx[k] = X[k] - X[k-1],   du[k] = u[k] - u[k-1]
+    Xa[k+1] = Aa Xa[k] + Ba du[k] - (1, 0, 0, 0)^T dp_ref[k+1]
+    Aa = [[1, C A], [0, A]],   Ba = [[C B], [B]]
+
+and the cost ``sum_k Q_e e[k]^2 + dx[k]^T Q_x dx[k] + R du[k]^2`` is minimised with the future
+reference known ``N_L = preview_time / dt`` samples ahead. The Riccati equation is solved by
+``control.dare``. The optimal law is (Kajita 2003, Eqs. 11-14; Katayama's incremental form)::
+
+    du[k] = -G_i e[k] - G_x dx[k] - sum_{j=1}^{N_L} G_p[j-1] dp_ref[k+j]
+
+**Sign convention.** The law is written with minus signs as above (Kajita 2003, Eq. 14), so
+``G_i > 0`` and the preview gains are negative: ``G_p[0] = -G_i``. Kajita's Fig. 6 plots ``-G_p``.
+
+Summed from the start, with the system at rest at ``X0 = (p_ref[0], 0, 0)`` and ``u[-1] = 0``,
+the law reads (Kajita 2003, Eq. 14, up to a constant)::
+
+    u[k] = -G_i sum_{i<=k} e[i] - G_x (X[k] - X0) - sum_j G_p[j-1] (p_ref[k+j] - p_ref[j-1])
+
+The constant (``X0`` and ``p_ref[j-1]`` terms) makes standing still an exact equilibrium wherever
+the robot stands; it equals Kajita's printed law when the initial rest is at least the preview
+time. This is the exact optimum of the cost above from the start, and the law that
+:mod:`generators.linear_mpc` with ``constraints=False`` reproduces. After the reference's last
+sample the preview sees the final (standing) value.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import control
+import numpy as np
+import scipy.linalg
+import scipy.linalg.lapack
+import scipy.signal
+
+from zmpbench.checks import as_float
+from zmpbench.errors import ParameterError, ValidationError
+from zmpbench.lipm import LIPM, CartTable
+from zmpbench.reference import ZmpReference
+from zmpbench.registry import CoMStates, PatternGenerator
+
+NAME = "preview_control"
+
+
+@dataclass(frozen=True)
+class Params:
+    """Parameters of :class:`PreviewControl` (Kajita 2003 defaults).
+
+    Attributes:
+        zmp_weight: Q_e, weight on the squared ZMP error [1/m^2]; > 0.
+        state_weight: Q_x, weight on the squared state increments, ``Q_x = state_weight * I_3``
+            (same number on position, velocity and acceleration increments, in SI units); >= 0.
+        input_weight: R, weight on the squared jerk increment [1/(m/s^3)^2]; > 0.
+        preview_time: length of the preview window [s]; at least one period (the number of
+            preview samples is ``round(preview_time / dt)``).
+    """
+
+    zmp_weight: float = 1.0
+    state_weight: float = 0.0
+    input_weight: float = 1e-6
+    preview_time: float = 1.6
+
+    def __post_init__(self) -> None:
+        checks = {
+            "zmp_weight": (lambda v: v > 0, "a finite number > 0"),
+            "state_weight": (lambda v: v >= 0, "a finite number >= 0"),
+            "input_weight": (lambda v: v > 0, "a finite number > 0"),
+            "preview_time": (lambda v: 0 < v <= 60.0, "a duration in (0, 60] s"),
+        }
+        for name, (ok, accepted) in checks.items():
+            value = getattr(self, name)
+            v = as_float(f"{NAME}.{name}", value, ParameterError)
+            if not ok(v):
+                raise ParameterError(f"{NAME}.{name}", value, accepted)
+            object.__setattr__(self, name, v)
+
+
+@dataclass(frozen=True)
+class PreviewGains:
+    """Preview-control gains for one model and period, what :meth:`PreviewControl.setup` returns.
+
+    Sign convention of Kajita 2003, Eq. 14 (see the module docstring): with the law
+    ``du = -G_i e - G_x dx - sum_j G_p[j-1] dp_ref[k+j]``, ``G_i > 0`` and ``G_p[0] = -G_i``.
+
+    Attributes:
+        G_i: integral gain on the ZMP error [(m/s^3)/m].
+        G_x: state gain, shape (1, 3), on (position [m], velocity [m/s], acceleration [m/s^2]).
+        G_p: preview gains, shape (N_L,): ``G_p[j-1]`` weighs the reference ``j`` samples ahead,
+            ``j = 1..N_L`` (time ``j * dt`` ahead) [(m/s^3)/m].
+        P: the DARE solution of the augmented system, shape (4, 4).
+        model: the cart-table model the gains were computed for.
+        com_height: H [m]; gravity: |g| [m/s^2] (to check the model at compute time).
+        closed_loop: M, the closed-loop matrix of the summed law on ``xi = (X - X0, s[k-1])``
+            with ``s`` the running sum of ZMP errors, shape (4, 4); spectral radius < 1.
+        band: one period (8, 4) of the LAPACK band storage of ``xi[k+1] - M xi[k]``.
+    """
+
+    G_i: float
+    G_x: np.ndarray
+    G_p: np.ndarray
+    P: np.ndarray
+    model: CartTable
+    com_height: float
+    gravity: float
+    closed_loop: np.ndarray
+    band: np.ndarray
+
+    @property
+    def dt(self) -> float:
+        """Sampling period [s]."""
+        return self.model.dt
+
+    def banded(self, n: int) -> np.ndarray:
+        """LAPACK lower band storage (8, 4n), Fortran order, of the closed loop over n samples."""
+        return np.tile(self.band.T, (n, 1)).T
+
+    @property
+    def n_preview(self) -> int:
+        """Number of preview samples N_L."""
+        return int(self.G_p.size)
+
+
+def preview_gains(model: LIPM, dt: float, params: Params | None = None) -> PreviewGains:
+    """Gains of Kajita's preview controller for ``model`` sampled every ``dt`` seconds.
+
+    The Riccati equation of the augmented system is solved by ``control.dare``; then
+    ``[G_i, G_x] = (R + Ba' P Ba)^-1 Ba' P Aa`` and the preview gains are
+    ``G_p[0] = -G_i``, ``G_p[j] = (R + Ba' P Ba)^-1 Ba' X_j`` with ``X_1 = -Ac' P I_1``,
+    ``X_{j+1} = Ac' X_j``, ``Ac = Aa - Ba [G_i, G_x]`` (Kajita 2003, Eqs. 11-13).
+    """
+    p = params or Params()
+    ct = model.cart_table(dt)
+    A, B, C = ct.A, ct.B, ct.C
+    n_prev = int(round(p.preview_time / ct.dt))
+    if n_prev < 1:
+        raise ParameterError(
+            f"{NAME}.preview_time", p.preview_time, f"a duration >= one period dt = {ct.dt:g} s"
+        )
+    Aa = np.block([[np.eye(1), C @ A], [np.zeros((3, 1)), A]])
+    Ba = np.vstack([C @ B, B])
+    Qa = np.diag([p.zmp_weight, p.state_weight, p.state_weight, p.state_weight])
+    R = np.array([[p.input_weight]])
+    P, _, K = control.dare(Aa, Ba, Qa, R)
+    P = np.asarray(P)
+    K = np.asarray(K)
+    S = float(R[0, 0] + (Ba.T @ P @ Ba)[0, 0])
+    Ac = Aa - Ba @ K
+    G_p = np.empty(n_prev)
+    G_p[0] = -K[0, 0]
+    X = -Ac.T @ P[:, :1]
+    for j in range(1, n_prev):  # N_L small matrix-vector products, once per set-up
+        G_p[j] = float(Ba[:, 0] @ X[:, 0]) / S
+        X = Ac.T @ X
+    G_i = float(K[0, 0])
+    G_x = K[:, 1:].copy()
+    closed = np.block([[A - B @ (G_i * C + G_x), -B * G_i], [C, np.eye(1)]])
+    band = _band(closed)
+    for arr in (G_x, G_p, P, closed, band):
+        arr.setflags(write=False)
+    return PreviewGains(
+        G_i=G_i,
+        G_x=G_x,
+        G_p=G_p,
+        P=P,
+        model=ct,
+        com_height=model.com_height,
+        gravity=model.gravity,
+        closed_loop=closed,
+        band=band,
+    )
+
+
+def _band(M: np.ndarray) -> np.ndarray:
+    """One 4-column period of the LAPACK lower band storage (8, 4) of ``xi[k+1] - M xi[k]``.
+
+    Unknown ``4k + j`` is ``xi[k+1]_j``; row ``4k + i`` holds ``-M[i, j]`` at band offset
+    ``4 + i - j`` of column ``4(k-1) + j``; the unit diagonal is row 0.
+    """
+    band = np.zeros((8, 4))
+    band[0] = 1.0
+    for i in range(4):
+        for j in range(4):
+            band[4 + i - j, j] = -M[i, j]
+    return band
+
+
+def _check_prepared(prepared: Any, reference: ZmpReference, model: LIPM) -> PreviewGains:
+    if not isinstance(prepared, PreviewGains):
+        raise ValidationError("prepared", type(prepared).__name__, "PreviewGains from setup()")
+    if not math.isclose(prepared.dt, reference.dt, rel_tol=1e-12):
+        raise ValidationError("reference.dt", reference.dt, f"the set-up period {prepared.dt:g} s")
+    if (prepared.com_height, prepared.gravity) != (model.com_height, model.gravity):
+        raise ValidationError(
+            "model", model, f"the set-up model (H = {prepared.com_height}, g = {prepared.gravity})"
+        )
+    return prepared
+
+
+def _padded(reference: ZmpReference, n_prev: int) -> np.ndarray:
+    """Reference relative to its start, padded after its end with the final value: (n + N_L, 2)."""
+    z = np.asarray(reference.zmp, dtype=float) - reference.start
+    return np.vstack([z, np.repeat(z[-1:], n_prev, axis=0)])
+
+
+def _states(g: PreviewGains, X: np.ndarray, u: np.ndarray, p0: np.ndarray) -> CoMStates:
+    """CoMStates from relative cart-table states X (n, 3, 2) and jerks u (n, 2)."""
+    com = X[:, 0, :] + p0
+    zmp = np.einsum("j,njd->nd", g.model.C[0], X) + p0
+    return CoMStates(
+        com=com,
+        com_velocity=X[:, 1, :].copy(),
+        com_acceleration=X[:, 2, :].copy(),
+        com_jerk=u,
+        zmp=zmp,
+    )
+
+
+class PreviewControl(PatternGenerator):
+    """Kajita et al. 2003 ZMP preview control; see the module docstring for the law and signs."""
+
+    name = NAME
+    Params = Params
+
+    def setup(self, model: LIPM, dt: float) -> PreviewGains:
+        """Solve the DARE and compute the gains (:class:`PreviewGains`) for ``model`` and ``dt``."""
+        return preview_gains(model, dt, self.params)
+
+    def gains(self, model: LIPM, dt: float) -> PreviewGains:
+        """The gains for ``model`` sampled every ``dt`` seconds (same as :meth:`setup`)."""
+        return self.setup(model, dt)
+
+    def compute(self, reference: ZmpReference, model: LIPM, prepared: PreviewGains) -> CoMStates:
+        """The whole walk at once, without a Python loop over samples.
+
+        The feedforward ``f[k] = sum_j G_p[j-1] p_ref[k+j]`` is one correlation of the padded
+        reference with ``G_p`` (FFT, ``scipy.signal.fftconvolve``). The closed loop of the summed
+        law is the 4-state recursion ``xi[k+1] = M xi[k] + (B w[k], -p_ref[k])`` on
+        ``xi = (X - X0, s)`` (``s`` the running sum of ZMP errors, ``xi[0] = 0``): all samples
+        together form one unit lower-triangular banded linear system (bandwidth 7), solved by
+        LAPACK's banded forward substitution ``dtbtrs``, which performs exactly the recursion's
+        arithmetic, at C speed.
+        """
+        g = _check_prepared(prepared, reference, model)
+        n, N = len(reference), g.n_preview
+        z = np.asarray(reference.zmp, dtype=float).T - reference.start[:, None]  # (2, n)
+        pr = np.empty((2, n + N))  # relative to the start, padded with the final value
+        pr[:, :n] = z
+        pr[:, n:] = z[:, -1:]
+        # f[k] = sum_{j=1..N} G_p[j-1] pr[k+j], k = 0..n-1: a correlation with G_p.
+        f = scipy.signal.fftconvolve(pr[:, 1:], g.G_p[None, ::-1], mode="valid", axes=-1)
+        c = pr[:, :N] @ g.G_p  # sum_j G_p[j-1] pr[j-1], per axis
+        w = g.G_i * z - f + c[:, None]  # u[k] = -G_i s[k-1] - (G_i C + G_x) X[k] + w[k]
+        rhs = np.empty((2, n, 4))
+        np.multiply(w[:, :, None], g.model.B[None, None, :, 0], out=rhs[:, :, :3])
+        np.negative(z, out=rhs[:, :, 3])
+        sol, info = scipy.linalg.lapack.dtbtrs(
+            g.banded(n), rhs.reshape(2, 4 * n).T, uplo="L", diag="U", overwrite_b=1
+        )
+        if info != 0:  # cannot happen with a unit diagonal
+            raise RuntimeError(f"LAPACK dtbtrs failed with info = {info}")
+        xi = np.empty((4, 2, n))  # xi[:, :, k], k = 0..n-1
+        xi[:, :, 0] = 0.0
+        xi[:, :, 1:] = sol.T.reshape(2, n, 4)[:, :-1].transpose(2, 0, 1)
+        x, v, a, s_prev = xi
+        Gx, Cz = g.G_x[0], g.model.C[0]
+        zmp = x + Cz[2] * a
+        u = w - g.G_i * (s_prev + zmp) - (Gx[0] * x + Gx[1] * v + Gx[2] * a)
+        p0 = reference.start
+        return CoMStates(
+            com=(x + p0[:, None]).T,
+            com_velocity=v.T,
+            com_acceleration=a.T,
+            com_jerk=u.T,
+            zmp=(zmp + p0[:, None]).T,
+        )
+
+    def compute_online(
+        self, reference: ZmpReference, model: LIPM, prepared: PreviewGains
+    ) -> CoMStates:
+        """Tick by tick, as a controller runs it: Katayama's incremental law, then the plant."""
+        g = _check_prepared(prepared, reference, model)
+        n, N = len(reference), g.n_preview
+        pr = _padded(reference, N)
+        dpr = np.diff(pr, axis=0, prepend=pr[:1])  # dp_ref[k] = p_ref[k] - p_ref[k-1]
+        A, B, C = g.model.A, g.model.B, g.model.C
+        Gx, Gp = g.G_x[0], g.G_p
+        X = np.zeros((3, 2))
+        X_prev = X.copy()
+        u = np.zeros(2)
+        Xs = np.empty((n, 3, 2))
+        us = np.empty((n, 2))
+        for k in range(n):
+            e = C[0] @ X - pr[k]
+            du = -g.G_i * e - Gx @ (X - X_prev) - Gp @ dpr[k + 1 : k + 1 + N]
+            u = u + du
+            Xs[k], us[k] = X, u
+            X_prev = X
+            X = A @ X + B @ u[None, :]
+        return _states(g, Xs, us, reference.start)

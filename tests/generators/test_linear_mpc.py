@@ -1,0 +1,157 @@
+"""Wieber 2006 linear MPC: reproduces preview control unconstrained, keeps the ZMP in the polygon."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import qpsolvers
+
+from generators.linear_mpc import LinearMPC
+from generators.preview_control import PreviewControl
+from zmpbench import (
+    LIPM,
+    FootstepPlan,
+    ParameterError,
+    SolverError,
+    ZmpReference,
+    polygon_margin,
+    zmp_reference,
+)
+
+H = 0.23  # HOAP-2 walking CoM height order [m]
+
+
+def _walk(dt: float) -> ZmpReference:
+    plan = FootstepPlan.straight_walk(3, 0.08, 0.078, 1.0, 0.1, initial_rest=0.3, final_rest=2.0)
+    return zmp_reference(plan, dt)
+
+
+def _margins(tr) -> np.ndarray:
+    ref = tr.reference
+    return np.array([polygon_margin(ref.polygon(k), tr.zmp[k])[0] for k in range(len(ref))])
+
+
+def test_unconstrained_reproduces_preview_control():
+    """Same cost (Q_e e^2 + R du^2), horizon = preview window, DARE terminal cost: the MPC's
+    closed-form minimiser is Kajita's law (Wieber 2006, Sec. III). Tolerance 1e-9 m: the two
+    are the same optimum, computed by a Cholesky solve and by a banded recursion."""
+    ref = _walk(0.02)
+    pc = PreviewControl(preview_time=1.6).generate(ref, LIPM(H))
+    mpc = LinearMPC(
+        period=None,
+        horizon=80,  # 1.6 s at 20 ms
+        jerk_weight=0.0,
+        jerk_rate_weight=1e-6,
+        zmp_weight=1.0,
+        terminal_cost=True,
+        constraints=False,
+    ).generate(ref, LIPM(H))
+    np.testing.assert_allclose(mpc.com, pc.com, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(mpc.com_jerk, pc.com_jerk, rtol=1e-8, atol=1e-7)
+
+
+def test_constrained_zmp_stays_in_support_polygon():
+    """With a weak ZMP term the constraints are active, and the model ZMP stays inside the
+    polygon at every reference sample (not only at the MPC samples), to 1e-5 m (OSQP's
+    eps_abs = 1e-6 on the rows, whose normals are unit vectors, with margin for scaling)."""
+    ref = _walk(0.02)
+    tr = LinearMPC(zmp_weight=100.0).generate(ref, LIPM(H))  # T = 0.1 s = 5 samples
+    margin = _margins(tr)
+    assert margin.min() > -1e-5
+    assert margin.min() < 1e-3  # some constraint was active: the test can fail
+
+
+def test_unconstrained_weak_zmp_term_leaves_polygon():
+    """The same weights without constraints leave the polygon: the constraints do the work."""
+    ref = _walk(0.02)
+    tr = LinearMPC(zmp_weight=100.0, constraints=False).generate(ref, LIPM(H))
+    assert _margins(tr).min() < -1e-3
+
+
+def test_com_comes_to_rest_over_final_support_point():
+    """Default MPC: after the final rest the CoM stands above the final stance midpoint."""
+    ref = _walk(0.02)
+    tr = LinearMPC().generate(ref, LIPM(H))
+    np.testing.assert_allclose(tr.com[-1], ref.plan.support_points()[-1], atol=1e-4)
+    assert np.max(np.abs(tr.com_velocity[-1])) < 1e-3
+
+
+def test_states_follow_the_cart_table_with_jerk_held_over_the_period():
+    """Round trip through the model: X[k+1] = A X[k] + B u[k]; the jerk changes once per T."""
+    ref = _walk(0.02)
+    model = LIPM(H)
+    tr = LinearMPC().generate(ref, model)
+    ct = model.cart_table(ref.dt)
+    X = np.stack([tr.com, tr.com_velocity, tr.com_acceleration], axis=1)
+    pred = np.einsum("ij,njd->nid", ct.A, X[:-1]) + ct.B[None, :, :] * tr.com_jerk[:-1, None, :]
+    np.testing.assert_allclose(pred, X[1:], rtol=0, atol=1e-12)
+    u = tr.com_jerk
+    changes = np.flatnonzero(np.any(u[1:] != u[:-1], axis=1)) + 1
+    assert np.all(changes % 5 == 0)
+
+
+def test_infeasible_polygon_raises_solver_error():
+    """A support polygon 1 m away from the standing robot cannot hold the ZMP of the first
+    period: OSQP reports primal infeasibility at t = 0."""
+    far = np.array([[1.1, -0.05], [1.1, 0.05], [1.0, 0.05], [1.0, -0.05]])
+    ref = ZmpReference.from_samples(np.zeros(50), 0.02, polygon=far)
+    with pytest.raises(SolverError) as exc:
+        LinearMPC().generate(ref, LIPM(H))
+    assert exc.value.time == 0.0
+    assert exc.value.solver == "osqp"
+    assert "infeasible" in exc.value.status
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "pattern"),
+    [
+        ({"horizon": 0}, r"linear_mpc\.horizon = 0 .*integer \[1, 2000\]"),
+        ({"horizon": 2.5}, r"linear_mpc\.horizon = 2\.5 .*an integer"),
+        ({"zmp_weight": -1.0}, r"linear_mpc\.zmp_weight = -1\.0 .*>= 0"),
+        ({"jerk_weight": 0.0}, r"linear_mpc\.jerk_weight = 0\.0 .*jerk cost"),
+        ({"period": -0.1}, r"linear_mpc\.period = -0\.1 .*positive duration"),
+        ({"terminal_cost": True}, r"linear_mpc\.terminal_cost = True .*jerk_weight = 0"),
+        ({"constraints": "yes"}, r"linear_mpc\.constraints = 'yes' .*True or False"),
+        ({"eps_abs": 0.0}, r"linear_mpc\.eps_abs = 0\.0 .*\(0, 1\)"),
+    ],
+)
+def test_bad_parameters(kwargs, pattern):
+    with pytest.raises(ParameterError, match=pattern):
+        LinearMPC(**kwargs)
+
+
+def test_unknown_solver_lists_available_solvers():
+    with pytest.raises(ParameterError) as exc:
+        LinearMPC(solver="no_such_solver")
+    assert "'no_such_solver'" in str(exc.value)
+    for name in qpsolvers.available_solvers:
+        assert name in str(exc.value)
+
+
+def test_period_must_be_a_multiple_of_dt():
+    with pytest.raises(ParameterError, match=r"linear_mpc\.period = 0\.1 .*multiple of .*0\.03"):
+        LinearMPC(period=0.1).setup(LIPM(H), 0.03)
+
+
+@pytest.mark.skipif(
+    "clarabel" not in qpsolvers.available_solvers, reason="clarabel is not installed"
+)
+def test_another_solver_through_qpsolvers_gives_the_same_walk():
+    """Picking a solver by name goes through qpsolvers; an interior-point solver (Clarabel) and
+    OSQP solve the same QP, so the walks agree to OSQP's tolerance (1e-6 on unit-normal rows)."""
+    ref = _walk(0.05)
+    a = LinearMPC(zmp_weight=100.0).generate(ref, LIPM(H))
+    b = LinearMPC(zmp_weight=100.0, solver="clarabel").generate(ref, LIPM(H))
+    assert b.params["solver"] == "clarabel"
+    np.testing.assert_allclose(b.com, a.com, atol=1e-4)
+    assert _margins(b).min() > -1e-6
+
+
+@pytest.mark.skipif(
+    "quadprog" not in qpsolvers.available_solvers, reason="quadprog is not installed"
+)
+def test_backend_failure_is_reraised_as_solver_error():
+    """quadprog wants a positive definite P; the sparse MPC's P is semi-definite. The backend's
+    exception reaches the user as zmpbench's SolverError with the time and the reason."""
+    with pytest.raises(SolverError, match=r"quadprog failed at t = 0\.000 s.*positive definite"):
+        LinearMPC(zmp_weight=100.0, solver="quadprog").generate(_walk(0.05), LIPM(H))
