@@ -1,0 +1,276 @@
+"""Metrics of a walking pattern: ZMP tracking, jerk, support margin, CoM speed, compute time.
+
+Every metric takes plain arrays (per-sample rows, columns x and y), so the same functions judge a
+generator's model-only :class:`~zmpbench.trajectory.Trajectory` and, later, signals measured in
+simulation (sensor ZMP, estimated CoM). :func:`summary` applies them all to a trajectory and returns
+one flat, JSON-friendly dict whose keys carry their units (``_m``, ``_m_s``, ``_m_s2``, ``_m_s3``,
+``_s``; ``_share`` is a fraction in [0, 1]).
+
+Samples are taken as equally weighted (uniform sampling, as every reference in zmpbench is):
+an RMS is the root of the mean over samples, not a time integral.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from zmpbench.errors import ValidationError
+from zmpbench.lipm import derivatives_from_positions
+from zmpbench.reference import polygon_margin
+from zmpbench.trajectory import Trajectory
+
+AXES = ("x", "y")
+
+
+def _series(name: str, values: Any) -> np.ndarray:
+    """``values`` as a finite float array of shape (n, d), n >= 1; a 1-D array is one axis."""
+    try:
+        arr = np.asarray(values, dtype=float)
+    except (TypeError, ValueError):
+        raise ValidationError(
+            name, type(values).__name__, "a numeric array (n,) or (n, d)"
+        ) from None
+    if arr.ndim == 1:
+        arr = arr[:, None]
+    if arr.ndim != 2 or arr.shape[0] == 0 or arr.shape[1] == 0:
+        raise ValidationError(
+            name, f"array of shape {arr.shape}", "a non-empty (n,) or (n, d) array"
+        )
+    if not np.all(np.isfinite(arr)):
+        bad = int(np.argwhere(~np.isfinite(arr))[0, 0])
+        raise ValidationError(name, f"non-finite value at sample {bad}", "finite samples")
+    return arr
+
+
+def _same_shape(name_a: str, a: np.ndarray, name_b: str, b: np.ndarray) -> None:
+    if a.shape != b.shape:
+        raise ValidationError(
+            name_a, f"array of shape {a.shape}", f"the shape of {name_b}, {b.shape}"
+        )
+
+
+@dataclass(frozen=True)
+class TrackingError:
+    """ZMP tracking error of a signal against its reference [m].
+
+    Attributes:
+        rms: per-axis root-mean-square error, shape (d,) [m].
+        max: per-axis largest absolute error, shape (d,) [m].
+        rms_norm: RMS of the planar error vector's Euclidean norm [m].
+        max_norm: largest Euclidean norm of the planar error [m].
+    """
+
+    rms: np.ndarray
+    max: np.ndarray
+    rms_norm: float
+    max_norm: float
+
+
+def tracking_error(zmp: Any, reference: Any) -> TrackingError:
+    """Error of a ZMP signal against the reference ZMP, per axis and as a planar norm [m].
+
+    Args:
+        zmp: the tracked signal, shape (n, d) or (n,) [m] (model ZMP, or measured ZMP).
+        reference: the reference on the same samples, same shape [m].
+
+    Raises:
+        ValidationError: the shapes differ, an array is empty or holds a non-finite value.
+    """
+    z = _series("zmp", zmp)
+    r = _series("reference", reference)
+    _same_shape("zmp", z, "reference", r)
+    err = z - r
+    norm = np.linalg.norm(err, axis=1)
+    return TrackingError(
+        rms=np.sqrt(np.mean(err**2, axis=0)),
+        max=np.max(np.abs(err), axis=0),
+        rms_norm=float(np.sqrt(np.mean(norm**2))),
+        max_norm=float(np.max(norm)),
+    )
+
+
+def max_abs(values: Any, name: str = "values") -> np.ndarray:
+    """Largest absolute value per axis (column), shape (d,)."""
+    return np.max(np.abs(_series(name, values)), axis=0)
+
+
+def max_abs_jerk(jerk: Any) -> np.ndarray:
+    """Largest |CoM jerk| per axis, shape (d,) [m/s^3] (the quantity Eqs. 7-9 bound)."""
+    return max_abs(jerk, "jerk")
+
+
+def jerk_from_positions(times: Any, positions: Any) -> np.ndarray:
+    """CoM jerk of sampled positions [m/s^3], for measured signals that carry no jerk.
+
+    Uses :func:`zmpbench.lipm.derivatives_from_positions` (central differences, the same discrete
+    model the generators use). ``times`` must be uniformly spaced (relative spread <= 1e-6).
+
+    Raises:
+        ValidationError: fewer than 3 samples, shape mismatch or non-uniform ``times``.
+    """
+    t = _series("times", times)[:, 0]
+    x = _series("positions", positions)
+    if t.size < 3:
+        raise ValidationError("times", f"{t.size} samples", "at least 3 samples")
+    if x.shape[0] != t.size:
+        raise ValidationError("positions", f"{x.shape[0]} samples", f"{t.size} (one per time)")
+    steps = np.diff(t)
+    dt = float(np.mean(steps))
+    if dt <= 0 or np.max(np.abs(steps - dt)) > 1e-6 * dt:
+        raise ValidationError(
+            "times", f"steps from {steps.min():g} to {steps.max():g} s", "uniform, increasing steps"
+        )
+    return derivatives_from_positions(x, dt)[2]
+
+
+def peak_speed(velocity: Any) -> float:
+    """Largest planar speed, ``max_k ||v_k||`` [m/s]."""
+    v = _series("velocity", velocity)
+    return float(np.max(np.linalg.norm(v, axis=1)))
+
+
+def support_margins(
+    points: Any,
+    polygons: np.ndarray | Sequence[np.ndarray],
+    support_index: Any | None = None,
+) -> np.ndarray:
+    """Signed margin of each point to its support polygon's edges, shape (n,) [m].
+
+    The margin is :func:`zmpbench.polygon_margin`: the distance to the nearest edge line, positive
+    inside, negative outside (then it is the largest violation of an edge's half-plane).
+
+    Args:
+        points: ZMP samples, shape (n, 2) [m].
+        polygons: either one polygon (m, 2) for every sample, or a sequence of polygons
+            (each (m_i, 2), counter-clockwise) -- the distinct polygons indexed by
+            ``support_index``, or, without ``support_index``, exactly one polygon per sample.
+        support_index: per sample, an index into ``polygons`` (shape (n,)), e.g.
+            :attr:`ZmpReference.support_index`.
+
+    Raises:
+        ValidationError: points are not (n, 2); a polygon is not (m >= 3, 2); ``support_index``
+            has the wrong length or an index outside ``polygons``; without ``support_index`` the
+            number of polygons differs from n.
+    """
+    p = _series("points", points)
+    if p.shape[1] != 2:
+        raise ValidationError(
+            "points", f"array of shape {p.shape}", "an (n, 2) array of ZMP samples"
+        )
+    n = p.shape[0]
+    if isinstance(polygons, np.ndarray) and polygons.ndim == 2:
+        polys: list[np.ndarray] = [polygons]
+        index = np.zeros(n, dtype=np.int64)
+    else:
+        polys = list(polygons)
+        if support_index is None:
+            if len(polys) != n:
+                raise ValidationError(
+                    "polygons", f"{len(polys)} polygons", f"{n} (one per sample) or a support_index"
+                )
+            index = np.arange(n)
+        else:
+            index = np.asarray(support_index)
+            if index.shape != (n,) or not np.issubdtype(index.dtype, np.integer):
+                raise ValidationError(
+                    "support_index",
+                    f"array of shape {index.shape}",
+                    f"{n} integers (one per sample)",
+                )
+            if index.size and (index.min() < 0 or index.max() >= len(polys)):
+                raise ValidationError(
+                    "support_index",
+                    f"values in [{index.min()}, {index.max()}]",
+                    f"indices in [0, {len(polys) - 1}]",
+                )
+    for i, poly in enumerate(polys):
+        arr = np.asarray(poly, dtype=float)
+        if arr.ndim != 2 or arr.shape[1] != 2 or arr.shape[0] < 3:
+            raise ValidationError(
+                f"polygons[{i}]", f"array of shape {arr.shape}", "(m >= 3, 2) vertices"
+            )
+    out = np.empty(n)
+    for i in np.unique(index):
+        mask = index == i
+        out[mask] = polygon_margin(np.asarray(polys[int(i)], dtype=float), p[mask])
+    return out
+
+
+def share_inside(margins: Any) -> float:
+    """Share of samples whose margin is >= 0 (on the boundary counts as inside), in [0, 1]."""
+    m = _series("margins", margins)
+    return float(np.mean(m >= 0.0))
+
+
+def compute_time_per_sample(traj: Trajectory) -> float:
+    """Generation wall time per sample, set-up excluded [s]."""
+    return traj.compute_time / max(len(traj), 1)
+
+
+def _json_value(value: Any) -> Any:
+    if value is None or isinstance(value, (bool, int, str)):
+        return value
+    if isinstance(value, float):
+        return value if math.isfinite(value) else str(value)
+    if isinstance(value, np.generic):
+        return _json_value(value.item())
+    try:
+        return json.dumps(value, default=str)
+    except (TypeError, ValueError):
+        return str(value)
+
+
+def summary(traj: Trajectory, include_params: bool = True) -> dict[str, Any]:
+    """Every metric of a trajectory as one flat, JSON-friendly dict (units in the key names).
+
+    Keys: ``generator``, ``online``, ``n_samples``, ``dt_s``, ``duration_s``;
+    ``zmp_error_{rms,max}_{x,y,norm}_m`` (model ZMP against the reference, :func:`tracking_error`);
+    ``jerk_max_abs_{x,y}_m_s3``; ``acc_max_abs_{x,y}_m_s2``; ``com_speed_peak_m_s``
+    (:func:`peak_speed`) and ``com_speed_max_abs_{x,y}_m_s``; ``support_margin_min_m`` (smallest
+    :func:`support_margins`, negative = the model ZMP leaves its polygon) and
+    ``support_inside_share``; ``com_final_offset_m`` (distance of the last CoM sample to the last
+    reference ZMP sample); ``setup_time_s``, ``compute_time_s``, ``compute_time_per_sample_s``;
+    with ``include_params`` one ``param.<name>`` per generator parameter (non-scalars as JSON text).
+    """
+    ref = traj.reference
+    err = tracking_error(traj.zmp, ref.zmp)
+    jerk = max_abs_jerk(traj.com_jerk)
+    acc = max_abs(traj.com_acceleration, "com_acceleration")
+    vel = max_abs(traj.com_velocity, "com_velocity")
+    margins = support_margins(traj.zmp, ref.polygons, ref.support_index)
+    out: dict[str, Any] = {
+        "generator": traj.generator,
+        "online": bool(traj.online),
+        "n_samples": len(traj),
+        "dt_s": float(traj.dt),
+        "duration_s": float(traj.times[-1] - traj.times[0]),
+    }
+    for i, axis in enumerate(AXES):
+        out[f"zmp_error_rms_{axis}_m"] = float(err.rms[i])
+    out["zmp_error_rms_norm_m"] = err.rms_norm
+    for i, axis in enumerate(AXES):
+        out[f"zmp_error_max_{axis}_m"] = float(err.max[i])
+    out["zmp_error_max_norm_m"] = err.max_norm
+    for i, axis in enumerate(AXES):
+        out[f"jerk_max_abs_{axis}_m_s3"] = float(jerk[i])
+    for i, axis in enumerate(AXES):
+        out[f"acc_max_abs_{axis}_m_s2"] = float(acc[i])
+    out["com_speed_peak_m_s"] = peak_speed(traj.com_velocity)
+    for i, axis in enumerate(AXES):
+        out[f"com_speed_max_abs_{axis}_m_s"] = float(vel[i])
+    out["support_margin_min_m"] = float(np.min(margins))
+    out["support_inside_share"] = share_inside(margins)
+    out["com_final_offset_m"] = float(np.linalg.norm(traj.com[-1] - ref.zmp[-1]))
+    out["setup_time_s"] = float(traj.setup_time)
+    out["compute_time_s"] = float(traj.compute_time)
+    out["compute_time_per_sample_s"] = compute_time_per_sample(traj)
+    if include_params:
+        for key, value in dict(traj.params).items():
+            out[f"param.{key}"] = _json_value(value)
+    return out

@@ -1,0 +1,1 @@
+"""Scripts that redraw the seed paper's figures; each only draws numbers computed in ``analysis``."""
