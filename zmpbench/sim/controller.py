@@ -1,0 +1,462 @@
+"""The open-loop walking controller: plan -> CoM and feet -> whole-leg joint targets.
+
+Seed paper, Sec. III (Figs. 5-6). Each step of a :class:`~zmpbench.plan.FootstepPlan` is planned in
+its trajectory frame T (:func:`zmpbench.frames.trajectory_frame`, origin at the support foot, z
+against gravity) and placed in the world through T:
+
+1. **ZMP reference** of the plan, sampled at the generator's period ``generator_dt`` (paper: 50 ms).
+2. **CoM, per step in T.** Segment ``j`` of the walk (the initial rest, DSP 0 and SSP 0 for
+   ``j = 0``; DSP ``j`` and SSP ``j`` after that; the final DSP and rest last) uses
+   ``T_j = trajectory_frame(support foot of swing j)`` (for the last segment, the last landed
+   foot). The whole reference is expressed in ``T_j`` and handed to the generator (looked up by
+   name in the registry); the samples of segment ``j`` are placed in the world through ``T_j``,
+   the CoM height being ``H`` above T's origin along its z. Generators see only T coordinates.
+3. **Interpolation to the physics rate.** The CoM samples are joined by a cubic spline
+   (``scipy.interpolate.CubicSpline`` with zero end velocities: the robot starts and ends at
+   rest) evaluated at the IK rate.
+4. **Feet.** A foot rests at its footstep; during single support ``j`` the swing foot follows
+   :mod:`zmpbench.sim.swing` (raised cosine, swing height ``swing_height``), computed in ``T_j``.
+5. **Pelvis from the CoM** (``pelvis_mode="fixed_offset"``, the paper's Fig. 6 chart): the CoM
+   offset in the pelvis frame is taken from forward kinematics of the initial pose, and the
+   pelvis is put at ``com_target - R_pelvis @ offset`` with a constant orientation (the initial
+   pose's tilt, turned by the feet's mean heading). ``pelvis_mode="com_feedback"`` (a better
+   scheme, stated here) corrects that offset at every generator sample by two fixed-point
+   iterations on the model's whole-body CoM (``kinematics.whole_body_com``) so that the
+   kinematic CoM of the commanded pose equals the target, swing leg included; the correction is
+   spline-interpolated between samples.
+6. **Whole-leg IK** (``kinematics.leg_ik``, closed form) every ``ik_dt`` seconds; the joint angles
+   are joined by a cubic spline, whose values and derivatives are the position and velocity
+   targets of PyBullet's position servos at every physics step. With ``ik_dt = physics_dt`` the
+   IK runs at every physics step; the default 5 ms knots differ from it by < 1e-5 rad (tested; the largest at lift-off, where
+   the raised cosine starts with a step in acceleration).
+
+A target the IK cannot reach stops the plan at that time (:attr:`WalkingController.ik_error`),
+it does not raise: the walk is simulated up to it and reports it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from zmpbench.checks import in_range, non_negative, positive
+from zmpbench.errors import ParameterError
+from zmpbench.frames import Frame, matrix_rpy, trajectory_frame
+from zmpbench.lipm import LIPM
+from zmpbench.plan import FootstepPlan
+from zmpbench.reference import ZmpReference, zmp_reference
+from zmpbench.registry import get_generator
+from zmpbench.robots.hoap2 import kinematics as kin
+from zmpbench.robots.hoap2.params import SOLE_CENTRE_AHEAD_M, leg_joint_names, walk_pose
+from zmpbench.sim import swing
+from zmpbench.trajectory import Trajectory
+
+#: Plan feet -> kinematics sides.
+SIDES = {"left": "L", "right": "R"}
+FEET = ("left", "right")
+PELVIS_MODES = ("fixed_offset", "com_feedback")
+
+
+def rpy_matrices(rpy: np.ndarray) -> np.ndarray:
+    """Vectorised ``Rz(yaw) Ry(pitch) Rx(roll)`` for rows (roll, pitch, yaw), shape (n, 3, 3)."""
+    r, p, y = np.asarray(rpy, dtype=float).T
+    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
+    out = np.empty((r.size, 3, 3))
+    out[:, 0, 0] = cy * cp
+    out[:, 0, 1] = cy * sp * sr - sy * cr
+    out[:, 0, 2] = cy * sp * cr + sy * sr
+    out[:, 1, 0] = sy * cp
+    out[:, 1, 1] = sy * sp * sr + cy * cr
+    out[:, 1, 2] = sy * sp * cr - cy * sr
+    out[:, 2, 0] = -sp
+    out[:, 2, 1] = cp * sr
+    out[:, 2, 2] = cp * cr
+    return out
+
+
+def reference_in_frame(reference: ZmpReference, frame: Frame) -> ZmpReference:
+    """The ZMP reference (world xy) expressed in the gravity-aligned ``frame``'s xy.
+
+    The ZMP samples, the support polygons and the plan's footsteps are all transformed, so a
+    generator sees a consistent problem in ``frame``'s coordinates.
+    """
+    if not frame.is_gravity_aligned:
+        raise ParameterError("frame", frame.name, "a gravity-aligned frame (z = world z)")
+    zmp = frame.xy_from_world(reference.zmp)
+    zmp.setflags(write=False)
+    polys = tuple(frame.xy_from_world(p) for p in reference.polygons)
+    plan = reference.plan
+    if plan is not None:
+        yaw = frame.yaw
+        steps = tuple(
+            dataclasses.replace(
+                f, position=tuple(frame.from_world(np.asarray(f.position))), yaw=f.yaw - yaw
+            )
+            for f in plan.footsteps
+        )
+        plan = dataclasses.replace(plan, footsteps=steps)
+    return dataclasses.replace(reference, zmp=zmp, polygons=polys, plan=plan)
+
+
+def trajectory_to_world(
+    traj: Trajectory, frame: Frame, world_reference: ZmpReference
+) -> Trajectory:
+    """A trajectory computed in the gravity-aligned ``frame`` placed in the world (xy)."""
+    r2 = frame.rotation[:2, :2]
+    com = frame.xy_to_world(traj.com)
+    return dataclasses.replace(
+        traj,
+        com=com,
+        com_velocity=traj.com_velocity @ r2.T,
+        com_acceleration=traj.com_acceleration @ r2.T,
+        com_jerk=traj.com_jerk @ r2.T,
+        zmp=frame.xy_to_world(traj.zmp),
+        reference=world_reference,
+    )
+
+
+#: Knee angle of the default standing pose [deg]: deep enough that a 0.1 m step is reachable
+#: while the CoM is still over the rear foot (hip-ankle distance <= 0.192 m of the 0.2 m reach).
+DEFAULT_KNEE_DEG = 70.0
+#: Forward pitch of the pelvis in the default pose [deg] (as the Webots walking crouch).
+DEFAULT_PELVIS_PITCH_DEG = 2.0
+
+
+def crouch_pose(
+    knee_deg: float = DEFAULT_KNEE_DEG, pelvis_pitch_deg: float = DEFAULT_PELVIS_PITCH_DEG
+) -> dict[str, float]:
+    """The walking crouch: ``params.walk_pose()`` with both knees at ``knee_deg`` [deg].
+
+    Hip pitch ``-knee/2`` and ankle pitch ``-knee/2 - pelvis_pitch`` keep the soles level with the
+    pelvis pitched ``pelvis_pitch_deg`` forward; arms as in ``walk_pose()``.
+    """
+    knee = in_range("knee_deg", knee_deg, 0.0, 129.0, error=ParameterError)
+    pitch = in_range("pelvis_pitch_deg", pelvis_pitch_deg, -30.0, 30.0, error=ParameterError)
+    q = walk_pose()
+    for s in ("r", "l"):
+        q[f"{s}leg_hip_pitch"] = math.radians(-knee / 2.0)
+        q[f"{s}leg_knee"] = math.radians(knee)
+        q[f"{s}leg_ankle_pitch"] = math.radians(-knee / 2.0 - pitch)
+    return q
+
+
+def walking_com_height(
+    pose: Mapping[str, float] | None = None,
+) -> tuple[float, np.ndarray, np.ndarray]:
+    """CoM height above the soles of a standing pose, from the model's forward kinematics.
+
+    Returns ``(H, offset, tilt)``: ``H`` [m] is the whole-body CoM's height above the (flat, level)
+    soles; ``offset`` (3,) [m] is the CoM in the pelvis frame; ``tilt`` (3, 3) is the pelvis
+    orientation when the soles are level. Default pose: :func:`crouch_pose` (H = 0.2363 m).
+    """
+    q = dict(crouch_pose() if pose is None else pose)
+    offset = kin.whole_body_com(q)
+    heights, tilts = [], []
+    for side in ("R", "L"):
+        sole = kin.leg_fk(side, [q.get(n, 0.0) for n in leg_joint_names(side)])
+        # world = pelvis * (sole level): pelvis rotation = sole_rot^T
+        tilt = sole[:3, :3].T
+        heights.append(float((tilt @ (offset - sole[:3, 3]))[2]))
+        tilts.append(tilt)
+    return float(np.mean(heights)), offset, tilts[0]
+
+
+@dataclass(frozen=True)
+class IKFailure:
+    """Where the plan became unreachable.
+
+    Attributes:
+        time: the time of the first unreachable target [s].
+        side: ``"R"`` or ``"L"``.
+        message: the :class:`~zmpbench.robots.hoap2.kinematics.UnreachableError` text.
+    """
+
+    time: float
+    side: str
+    message: str
+
+
+class WalkingController:
+    """Plans the whole walk ahead (the controller is open loop, as the paper's) and serves targets.
+
+    Args:
+        plan: the footstep plan (world frame).
+        generator: registered generator name.
+        generator_params: its parameters (see the generator's ``Params``).
+        generator_dt: generator sampling period [s] (paper: 0.05).
+        physics_dt: physics period [s]; joint targets are served at this rate.
+        com_height: the CoM height H [m] the generator uses; default: the initial pose's
+            (:func:`walking_com_height`).
+        swing_height: swing-foot clearance [m].
+        reference_shape: ZMP transfer shape of :func:`zmpbench.zmp_reference`.
+        ik_dt: IK period [s], a multiple of ``physics_dt`` (module docstring).
+        pelvis_mode: ``"fixed_offset"`` (paper, Fig. 6) or ``"com_feedback"``.
+        initial_pose: standing joint angles [rad] (default :func:`crouch_pose`); the legs are
+            re-solved by IK, the other joints keep these angles.
+        plan_per_step: True: each step in its own T frame (the paper); False: the whole walk in
+            T of the first support foot (equal on flat ground; cheaper for slow generators).
+    """
+
+    def __init__(
+        self,
+        plan: FootstepPlan,
+        generator: str,
+        generator_params: Mapping[str, Any] | None = None,
+        *,
+        generator_dt: float = 0.05,
+        physics_dt: float = 0.001,
+        com_height: float | None = None,
+        swing_height: float = 0.02,
+        reference_shape: str = "linear",
+        ik_dt: float = 0.005,
+        pelvis_mode: str = "fixed_offset",
+        initial_pose: Mapping[str, float] | None = None,
+        plan_per_step: bool = True,
+    ) -> None:
+        if not isinstance(plan, FootstepPlan):
+            raise ParameterError("plan", type(plan).__name__, "a FootstepPlan")
+        self.physics_dt = in_range("physics_dt", physics_dt, 1e-5, 0.01, error=ParameterError)
+        self.generator_dt = positive("generator_dt", generator_dt, ParameterError)
+        if self.generator_dt < self.physics_dt:
+            raise ParameterError("generator_dt", generator_dt, f">= physics_dt = {physics_dt:g} s")
+        self.ik_dt = positive("ik_dt", ik_dt, ParameterError)
+        ratio = self.ik_dt / self.physics_dt
+        if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
+            raise ParameterError(
+                "ik_dt", ik_dt, f"a whole multiple of physics_dt = {physics_dt:g} s"
+            )
+        self.ik_every = int(round(ratio))
+        self.swing_height = non_negative("swing_height", swing_height, ParameterError)
+        if pelvis_mode not in PELVIS_MODES:
+            raise ParameterError("pelvis_mode", pelvis_mode, f"one of {list(PELVIS_MODES)}")
+        self.pelvis_mode = pelvis_mode
+        self.plan_per_step = bool(plan_per_step)
+        self.initial_pose = dict(crouch_pose() if initial_pose is None else initial_pose)
+        h0, self.com_offset, self.pelvis_tilt = walking_com_height(self.initial_pose)
+        self.com_height = (
+            h0 if com_height is None else positive("com_height", com_height, ParameterError)
+        )
+        self.model = LIPM(self.com_height)
+        self.generator_name = generator
+        self.generator = get_generator(generator, **dict(generator_params or {}))
+
+        self.reference = zmp_reference(plan, self.generator_dt, reference_shape)
+        self.plan: FootstepPlan = self.reference.plan  # DSPs possibly grown for the shape
+        self.phase_times = self.plan.phase_times()
+        t0 = time.perf_counter()
+        self._generate()
+        self.generation_time = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        self._joint_targets()
+        self.ik_time = time.perf_counter() - t0
+
+    # -- segments and frames ---------------------------------------------------------------------
+    def segment_frames(self) -> list[tuple[float, float, Frame]]:
+        """(start, end, T) of each planning segment [s] (module docstring, step 2)."""
+        b = self.phase_times
+        fs = self.plan.footsteps
+        n = self.plan.n_swings
+        out = []
+        start = 0.0
+        for j in range(n):
+            end = float(b[2 * j + 3])  # end of SSP j
+            out.append((start, end, trajectory_frame(fs[j + 1])))
+            start = end
+        out.append((start, float(b[-1]) + 1.0, trajectory_frame(fs[n + 1] if n > 0 else fs[1])))
+        if not self.plan_per_step:
+            first = out[0][2]
+            out = [(a, e, first) for a, e, _ in out]
+        return out
+
+    def _generate(self) -> None:
+        ref = self.reference
+        times = ref.times
+        com = np.empty((len(ref), 2))
+        vel, acc, jerk, zmp = (np.empty_like(com) for _ in range(4))
+        com_z = np.empty(len(ref))
+        self.step_trajectories: list[Trajectory] = []
+        cache: dict[bytes, Trajectory] = {}
+        for start, end, frame in self.segment_frames():
+            key = frame.matrix.tobytes()
+            if key not in cache:
+                local = self.generator.generate(reference_in_frame(ref, frame), self.model)
+                cache[key] = trajectory_to_world(local, frame, ref)
+            tw = cache[key]
+            self.step_trajectories.append(tw)
+            m = (times >= start - 1e-9) & (times < end - 1e-9)
+            com[m], vel[m], acc[m] = tw.com[m], tw.com_velocity[m], tw.com_acceleration[m]
+            jerk[m], zmp[m] = tw.com_jerk[m], tw.zmp[m]
+            com_z[m] = frame.origin[2] + self.com_height
+        first = self.step_trajectories[0]
+        self.trajectory = dataclasses.replace(
+            first,
+            com=com,
+            com_velocity=vel,
+            com_acceleration=acc,
+            com_jerk=jerk,
+            zmp=zmp,
+            setup_time=sum(t.setup_time for t in cache.values()),
+            compute_time=sum(t.compute_time for t in cache.values()),
+        )
+        self.com_samples = np.column_stack([com, com_z])
+        self.com_spline = CubicSpline(times, self.com_samples, bc_type="clamped", axis=0)
+
+    # -- feet ---------------------------------------------------------------------------------
+    def feet_poses(self, t: np.ndarray) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """Sole-centre positions (n, 3) [m] and rotations (n, 3, 3) of each foot at times ``t``."""
+        t = np.asarray(t, dtype=float)
+        fs = self.plan.footsteps
+        b = self.phase_times
+        segs = self.segment_frames()
+        out: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+        for foot in FEET:
+            first = next(i for i in (0, 1) if fs[i].foot == foot)
+            pos = np.tile(np.asarray(fs[first].position), (t.size, 1))
+            rpy = np.tile([fs[first].roll, fs[first].pitch, fs[first].yaw], (t.size, 1))
+            rot = rpy_matrices(rpy)
+            for j in range(self.plan.n_swings):
+                dst = fs[j + 2]
+                if dst.foot != foot:
+                    continue
+                src = fs[j]
+                t_lift, t_land = float(b[2 * j + 2]), float(b[2 * j + 3])
+                frame = segs[j][2]
+                after = t >= t_land
+                pos[after] = dst.position
+                rot[after] = rpy_matrices(np.array([[dst.roll, dst.pitch, dst.yaw]]))[0]
+                during = (t >= t_lift) & (t < t_land)
+                if not np.any(during):
+                    continue
+                u = (t[during] - t_lift) / (t_land - t_lift)
+                p0 = frame.from_world(np.asarray(src.position))
+                p1 = frame.from_world(np.asarray(dst.position))
+                a0 = np.array(matrix_rpy(frame.rotation_from_world(_rpy(src))))
+                a1 = np.array(matrix_rpy(frame.rotation_from_world(_rpy(dst))))
+                a1[2] = a0[2] + math.remainder(a1[2] - a0[2], 2 * math.pi)
+                pos[during] = frame.to_world(swing.swing_positions(p0, p1, self.swing_height, u))
+                rot[during] = frame.rotation @ rpy_matrices(swing.swing_angles(a0, a1, u))
+            out[foot] = (pos, rot)
+        return out
+
+    # -- pelvis and IK ------------------------------------------------------------------------
+    def _pelvis_rotations(self, feet: dict[str, tuple[np.ndarray, np.ndarray]]) -> np.ndarray:
+        hx = feet["left"][1][:, :2, 0] + feet["right"][1][:, :2, 0]
+        yaw = np.arctan2(hx[:, 1], hx[:, 0])
+        rz = np.zeros((yaw.size, 3, 3))
+        rz[:, 0, 0], rz[:, 0, 1] = np.cos(yaw), -np.sin(yaw)
+        rz[:, 1, 0], rz[:, 1, 1] = np.sin(yaw), np.cos(yaw)
+        rz[:, 2, 2] = 1.0
+        return rz @ self.pelvis_tilt
+
+    def _solve_legs(self, pelvis_p, pelvis_r, feet, k) -> np.ndarray:
+        q = np.empty(12)
+        rt = pelvis_r.T
+        for i, foot in enumerate(("right", "left")):
+            pos, rot = feet[foot][0][k], feet[foot][1][k]
+            ee = pos - rot @ np.array([SOLE_CENTRE_AHEAD_M, 0.0, 0.0])
+            target = np.eye(4)
+            target[:3, :3] = rt @ rot
+            target[:3, 3] = rt @ (ee - pelvis_p)
+            q[6 * i : 6 * i + 6] = kin.leg_ik(SIDES[foot], target)
+        return q
+
+    def _com_corrections(self) -> np.ndarray:
+        """Pelvis offset corrections (n_samples, 3) [m] at the generator samples (com_feedback)."""
+        t = self.reference.times
+        feet = self.feet_poses(t)
+        rots = self._pelvis_rotations(feet)
+        corr = np.zeros((t.size, 3))
+        others = {k: v for k, v in self.initial_pose.items() if not k.startswith(("rleg", "lleg"))}
+        names = leg_joint_names("R") + leg_joint_names("L")
+        for k in range(t.size):
+            target = self.com_samples[k]
+            for _ in range(2):
+                p = target - rots[k] @ self.com_offset + corr[k]
+                try:
+                    q = self._solve_legs(p, rots[k], feet, k)
+                except kin.UnreachableError:
+                    break
+                base = np.eye(4)
+                base[:3, :3], base[:3, 3] = rots[k], p
+                pose = dict(others, **dict(zip(names, q, strict=True)))
+                corr[k] += target - kin.whole_body_com(pose, base)
+        return corr
+
+    def _joint_targets(self) -> None:
+        dur = float(self.phase_times[-1])
+        n_knots = int(math.floor(dur / self.ik_dt + 1e-9)) + 1
+        tk = np.arange(n_knots) * self.ik_dt
+        feet = self.feet_poses(tk)
+        rots = self._pelvis_rotations(feet)
+        com = self.com_spline(tk)
+        pelvis = com - np.einsum("nij,j->ni", rots, self.com_offset)
+        if self.pelvis_mode == "com_feedback":
+            corr = CubicSpline(self.reference.times, self._com_corrections(), axis=0)(tk)
+            pelvis = pelvis + corr
+        q = np.empty((n_knots, 12))
+        self.ik_error: IKFailure | None = None
+        for k in range(n_knots):
+            try:
+                q[k] = self._solve_legs(pelvis[k], rots[k], feet, k)
+            except kin.UnreachableError as exc:
+                self.ik_error = IKFailure(float(tk[k]), exc.side, str(exc))
+                n_knots = k
+                break
+        self.knot_times = tk[:n_knots]
+        self.knot_q = q[:n_knots]
+        self.knot_pelvis = pelvis[:n_knots]
+        self.knot_pelvis_rot = rots[:n_knots]
+        self.knot_feet = {f: (v[0][:n_knots], v[1][:n_knots]) for f, v in feet.items()}
+        if n_knots >= 2:
+            self._q_spline = CubicSpline(self.knot_times, self.knot_q, axis=0)
+        else:
+            self._q_spline = None
+        #: Last time [s] the joint targets are defined.
+        self.end_time = float(self.knot_times[-1]) if n_knots else 0.0
+
+    # -- what the simulation reads ------------------------------------------------------------
+    @property
+    def leg_joint_names(self) -> tuple[str, ...]:
+        """The 12 leg joints in the column order of :meth:`leg_targets`: right leg, then left."""
+        return leg_joint_names("R") + leg_joint_names("L")
+
+    def leg_targets(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Leg joint position [rad] and velocity [rad/s] targets (n, 12) at times ``t`` [s]."""
+        if self._q_spline is None:
+            raise ParameterError("plan", "unreachable at t = 0", "an initial pose the legs reach")
+        tt = np.clip(np.asarray(t, dtype=float), 0.0, self.end_time)
+        return self._q_spline(tt), self._q_spline(tt, 1)
+
+    def initial_joint_angles(self) -> dict[str, float]:
+        """All joint angles [rad] at t = 0: the legs from IK, the rest from ``initial_pose``."""
+        q0, _ = self.leg_targets(np.array([0.0]))
+        out = dict(self.initial_pose)
+        out.update(dict(zip(self.leg_joint_names, q0[0], strict=True)))
+        return out
+
+    def initial_base(self) -> tuple[float, float, float]:
+        """Pelvis (x, y) [m] and yaw [rad] at t = 0."""
+        p = self.knot_pelvis[0]
+        r = self.knot_pelvis_rot[0]
+        return float(p[0]), float(p[1]), math.atan2(r[1, 0], r[0, 0])
+
+
+def _rpy(f) -> np.ndarray:
+    return rpy_matrices(np.array([[f.roll, f.pitch, f.yaw]]))[0]
+
+
+__all__ = [
+    "IKFailure",
+    "WalkingController",
+    "reference_in_frame",
+    "rpy_matrices",
+    "trajectory_to_world",
+    "walking_com_height",
+]

@@ -1,0 +1,94 @@
+"""Swing-foot trajectory by raised-cosine interpolation (seed paper, Sec. III).
+
+The swing foot moves from its lift-off pose to its landing pose during one single support of
+duration ``D``. With the phase ``u = (t - t_liftoff) / D`` in [0, 1] and the raised cosine
+``s(u) = (1 - cos(pi u)) / 2``:
+
+* horizontal and vertical travel: ``p(u) = p0 + (p1 - p0) s(u)``;
+* clearance: ``+ h (1 - cos(2 pi u)) / 2`` along the trajectory frame's z (against gravity), so on
+  flat ground the foot peaks at height ``h`` (the *swing height*, which the paper does not give)
+  at mid-swing;
+* ankle roll, pitch (and yaw, relative to T): ``a(u) = a0 + (a1 - a0) s(u)``, i.e. sinusoidally
+  from the lift-off orientation to the landing orientation (the terrain's gradient at the landing
+  site).
+
+Every term has zero velocity at ``u = 0`` and ``u = 1``, so the foot leaves and lands at rest. The
+positions are those of the frame the caller chose (the trajectory frame T of the step, see
+:mod:`zmpbench.frames`); all arrays are vectorised over ``u``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from zmpbench.checks import non_negative, positive
+from zmpbench.errors import ValidationError
+
+
+def _phase(u: np.ndarray | float) -> np.ndarray:
+    uu = np.atleast_1d(np.asarray(u, dtype=float))
+    if not np.all(np.isfinite(uu)) or np.any(uu < 0.0) or np.any(uu > 1.0):
+        bad = uu[~((uu >= 0.0) & (uu <= 1.0))]
+        raise ValidationError("u", float(bad[0]), "a swing phase in [0, 1]")
+    return uu
+
+
+def raised_cosine(u: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
+    """``s(u) = (1 - cos(pi u)) / 2`` and ``ds/du = (pi / 2) sin(pi u)``, for ``u`` in [0, 1]."""
+    uu = _phase(u)
+    return 0.5 - 0.5 * np.cos(math.pi * uu), 0.5 * math.pi * np.sin(math.pi * uu)
+
+
+def clearance(u: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
+    """Unit clearance bump ``c(u) = (1 - cos(2 pi u)) / 2`` (peak 1 at u = 0.5) and ``dc/du``."""
+    uu = _phase(u)
+    return 0.5 - 0.5 * np.cos(2.0 * math.pi * uu), math.pi * np.sin(2.0 * math.pi * uu)
+
+
+def swing_positions(
+    start: np.ndarray, end: np.ndarray, height: float, u: np.ndarray | float
+) -> np.ndarray:
+    """Foot positions (n, 3) [m] at phases ``u`` between ``start`` and ``end`` (3,) [m].
+
+    ``height`` [m] >= 0 is the clearance added along z (module docstring).
+    """
+    h = non_negative("swing_height", height)
+    p0, p1 = _vec3("start", start), _vec3("end", end)
+    s, _ = raised_cosine(u)
+    c, _ = clearance(u)
+    out = p0 + np.outer(s, p1 - p0)
+    out[:, 2] += h * c
+    return out
+
+
+def swing_velocities(
+    start: np.ndarray, end: np.ndarray, height: float, u: np.ndarray | float, duration: float
+) -> np.ndarray:
+    """Foot velocities (n, 3) [m/s] at phases ``u`` for a swing lasting ``duration`` [s]."""
+    h = non_negative("swing_height", height)
+    d = positive("duration", duration)
+    p0, p1 = _vec3("start", start), _vec3("end", end)
+    _, ds = raised_cosine(u)
+    _, dc = clearance(u)
+    out = np.outer(ds, p1 - p0)
+    out[:, 2] += h * dc
+    return out / d
+
+
+def swing_angles(start: np.ndarray, end: np.ndarray, u: np.ndarray | float) -> np.ndarray:
+    """Angles (n, k) [rad] interpolated sinusoidally from ``start`` to ``end`` (k,) [rad]."""
+    a0 = np.atleast_1d(np.asarray(start, dtype=float))
+    a1 = np.atleast_1d(np.asarray(end, dtype=float))
+    if a0.shape != a1.shape or a0.ndim != 1:
+        raise ValidationError("end", a1.tolist(), f"angles of the same shape as start {a0.shape}")
+    s, _ = raised_cosine(u)
+    return a0 + np.outer(s, a1 - a0)
+
+
+def _vec3(name: str, v: np.ndarray) -> np.ndarray:
+    a = np.asarray(v, dtype=float).reshape(-1)
+    if a.shape != (3,) or not np.all(np.isfinite(a)):
+        raise ValidationError(name, a.tolist(), "3 finite numbers [m]")
+    return a
