@@ -20,6 +20,7 @@ from typing import Literal
 import numpy as np
 
 from zmpbench.errors import ZmpBenchError
+from zmpbench.frames import rot_x, rot_y, rot_z
 from zmpbench.robots.hoap2.params import (
     ANKLE_TO_SOLE_M,
     HIP_Y_M,
@@ -71,24 +72,6 @@ def normalize_side(side: str) -> Side:
     if s in ("l", "left"):
         return "L"
     raise ValueError(f"side must be 'R' or 'L' (or 'right'/'left'), got {side!r}")
-
-
-def rot_x(a: float) -> np.ndarray:
-    """Rotation matrix about x by ``a`` rad."""
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
-
-
-def rot_y(a: float) -> np.ndarray:
-    """Rotation matrix about y by ``a`` rad."""
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
-
-
-def rot_z(a: float) -> np.ndarray:
-    """Rotation matrix about z by ``a`` rad."""
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 _ROT = {"X": rot_x, "Y": rot_y, "Z": rot_z}
