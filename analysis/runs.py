@@ -1,0 +1,677 @@
+"""One run of the benchmark, described by a plain frozen :class:`RunSpec`, executed into one row.
+
+A :class:`RunSpec` says everything a run depends on -- generator and parameters, terrain and its
+parameters, the walk (:class:`PlanSettings`), the mode (``"model"``: the generator alone on the
+LIPM; ``"sim"``: the PyBullet HOAP-2 walk, :func:`zmpbench.sim.simulate_walk`), the simulation
+settings and the seed -- and nothing else. It is picklable, hashable, and has a stable
+:attr:`RunSpec.key` (a hash of its canonical JSON), so a sweep can send it to any executor and
+recognise a finished run when it resumes.
+
+:func:`execute` turns a spec into one flat, JSON-friendly row (one row of the tidy table; the
+column names carry their units). Columns:
+
+* identity: ``key``, ``generator``, ``terrain``, ``mode``, ``seed``, ``shape``, ``plan.<field>``,
+  ``sim.<field>`` (sim mode), ``terrain.<name>``, ``param.<name>`` (the generator's parameters
+  as used, defaults included);
+* outcome: ``status`` (``"walked"``, ``"fell"``, ``"stopped"`` -- the plan became unreachable for
+  the IK --, ``"planned"`` in model mode, ``"error"`` when the run raised a zmpbench error, whose
+  text is in ``error``), ``fell``, ``time_of_fall_s``, ``fall_reason``, ``steps_completed``,
+  ``steps_planned``, ``distance_m``;
+* the plan (the generator's trajectory, :func:`analysis.metrics.summary`): ``plan_dsp_max_s``,
+  ``plan_zmp_error_{rms,max}_{x,y,norm}_m``, ``plan_support_margin_min_m``,
+  ``plan_jerk_max_abs_{x,y}_m_s3``, ``plan_jerk_max_abs_m_s3`` (larger axis),
+  ``plan_com_speed_peak_m_s``, ``setup_time_s``, ``compute_time_per_sample_s``;
+* the measurement (sim mode, :func:`analysis.walk_metrics.walk_summary`; None in model mode):
+  ``meas_zmp_error_{rms,max}_{x,y}_m`` (sensor ZMP against the reference, samples with contact),
+  ``meas_zmp_margin_min_ss_m`` (smallest margin of the sensor ZMP to the planned sole in single
+  support), ``meas_zmp_inside_share_ss``, ``meas_jerk_max_abs_{x,y}_m_s3`` and
+  ``meas_jerk_max_abs_m_s3`` (filtered measured CoM jerk), ``meas_com_speed_peak_m_s`` (central
+  differences of the measured CoM, :func:`measured_com_speed_peak`), ``simulated_time_s``,
+  ``wall_time_s``, ``real_time_factor``;
+* claims: ``jerk_bound_m_s3`` (the bound the DSPs were designed for, None when ``dsp_duration`` is
+  set), ``plan_jerk_within_bound``, ``meas_jerk_within_bound``.
+
+:data:`TIMING_COLUMNS` are measurements of the machine (they differ between two runs of the same
+spec); every other column is a deterministic function of the spec.
+
+Terrains: :func:`known_terrains` is the one place that knows which exist
+(``zmpbench.terrain.list_terrains()``, or ``["flat"]`` without that package). ``"flat"`` is
+:meth:`FootstepPlan.straight_walk`; any other terrain is built by ``zmpbench.terrain.get_terrain``
+and its footsteps placed by ``zmpbench.terrain.footsteps.plan_footsteps`` (:func:`build_plan`); in
+sim mode the terrain goes to :func:`zmpbench.sim.simulate_walk` as ``terrain=`` once that accepts
+it (until then a non-flat sim run is an error row saying so). In model mode the generator tracks
+the plan's ZMP in the horizontal plane (footstep heights do not enter the LIPM).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import math
+import types
+import typing
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from functools import cache
+from typing import Any
+
+import numpy as np
+
+from analysis.metrics import peak_speed, summary
+from zmpbench.checks import as_float, integer, non_negative, positive
+from zmpbench.errors import ParameterError, ZmpBenchError
+from zmpbench.lipm import LIPM
+from zmpbench.plan import FootstepPlan
+from zmpbench.reference import PEAK_FACTORS, zmp_reference
+from zmpbench.registry import generator_class, get_generator, list_generators
+from zmpbench.trajectory import Trajectory
+
+MODES = ("model", "sim")
+SHAPES = tuple(PEAK_FACTORS)
+#: Version of the key's canonical form; bump it when the meaning of a spec field changes.
+KEY_VERSION = 1
+#: Columns that measure the machine, not the run (excluded when comparing tables).
+TIMING_COLUMNS = (
+    "setup_time_s",
+    "compute_time_per_sample_s",
+    "wall_time_s",
+    "real_time_factor",
+)
+#: Decimation of the measured traces kept for plots (1 kHz physics -> 100 Hz).
+TRACE_EVERY = 10
+
+
+# -- terrains -------------------------------------------------------------------------------------
+def known_terrains() -> list[str]:
+    """Names of the terrains a run can use: ``zmpbench.terrain.list_terrains()`` when the terrain
+    package exists, else ``["flat"]``."""
+    try:
+        from zmpbench.terrain import list_terrains  # type: ignore[import-not-found]
+    except ImportError:
+        return ["flat"]
+    return list(list_terrains())
+
+
+def check_terrain(name: str) -> str:
+    """``name`` if it is a known terrain; :class:`ParameterError` listing the known ones."""
+    known = known_terrains()
+    if name not in known:
+        raise ParameterError("terrain", name, f"one of {known}")
+    return name
+
+
+# -- typed parameters -----------------------------------------------------------------------------
+_TRUE = {"true", "yes", "on", "1"}
+_FALSE = {"false", "no", "off", "0"}
+_NONE = {"none", "null", "~"}
+
+
+def _type_name(tp: Any) -> str:
+    if isinstance(tp, type):
+        return tp.__name__
+    return str(tp).replace("typing.", "")
+
+
+def _coerce_one(tp: Any, value: Any) -> Any:
+    """``value`` as type ``tp`` (str, int, float, bool, None); raises ValueError/TypeError."""
+    text = value.strip() if isinstance(value, str) else None
+    if tp is type(None):
+        if value is None or (text is not None and text.lower() in _NONE):
+            return None
+        raise ValueError("not None")
+    if tp is bool:
+        if isinstance(value, bool):
+            return value
+        if text is not None and text.lower() in _TRUE | _FALSE:
+            return text.lower() in _TRUE
+        raise ValueError("not a bool")
+    if tp is int:
+        if isinstance(value, bool):
+            raise TypeError("bool is not int")
+        if isinstance(value, int):
+            return value
+        if isinstance(value, float) and value.is_integer():
+            return int(value)
+        if text is not None:
+            return int(text)
+        raise TypeError("not an int")
+    if tp is float:
+        if isinstance(value, bool):
+            raise TypeError("bool is not float")
+        if isinstance(value, (int, float)):
+            return float(value)
+        if text is not None:
+            return float(text)
+        raise TypeError("not a float")
+    if tp is str:
+        if isinstance(value, str):
+            return value
+        raise TypeError("not a str")
+    raise TypeError(f"unsupported type {tp!r}")
+
+
+def coerce(name: str, tp: Any, value: Any) -> Any:
+    """``value`` (text from the command line, or a TOML/YAML value) as the annotated type ``tp``.
+
+    Unions (``float | None``, ``str | int``) try None, bool, int, float, then str, so ``"32"``
+    for ``str | int`` is the integer 32 and ``"none"`` for ``float | None`` is None.
+
+    Raises:
+        ParameterError: naming ``name``, the value and the expected type.
+    """
+    origin = typing.get_origin(tp)
+    if origin in (typing.Union, types.UnionType):
+        options = list(typing.get_args(tp))
+    else:
+        options = [tp]
+    order = [type(None), bool, int, float, str]
+    options.sort(key=lambda t: order.index(t) if t in order else len(order))
+    for option in options:
+        try:
+            return _coerce_one(option, value)
+        except (TypeError, ValueError):
+            continue
+    raise ParameterError(name, value, f"a value of type {_type_name(tp)}")
+
+
+@cache
+def parameter_types(generator: str) -> dict[str, Any]:
+    """A generator's parameter names and their annotated types (from its ``Params``)."""
+    cls = generator_class(generator)
+    hints = typing.get_type_hints(cls.Params)
+    return {f.name: hints.get(f.name, Any) for f in dataclasses.fields(cls.Params)}
+
+
+def coerce_params(generator: str, params: Mapping[str, Any]) -> dict[str, Any]:
+    """``params`` typed for ``generator``; an unknown name is a :class:`ParameterError` that lists
+    the generator's parameters."""
+    types_ = parameter_types(generator)
+    out = {}
+    for key, value in params.items():
+        if key not in types_:
+            raise ParameterError(
+                f"{generator}.{key}", value, f"a parameter among {sorted(types_) or 'none'}"
+            )
+        tp = types_[key]
+        out[key] = value if tp is Any else coerce(f"{generator}.{key}", tp, value)
+    return out
+
+
+def split_params(generators: Sequence[str], params: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
+    """Generator parameters per generator, from names ``NAME`` or ``GENERATOR.NAME``.
+
+    ``NAME`` goes to every generator in ``generators`` that has that parameter (an error if none
+    has it); ``GENERATOR.NAME`` only to that generator (an error if it is not among
+    ``generators``). Values are typed by :func:`coerce_params`.
+    """
+    per: dict[str, dict[str, Any]] = {g: {} for g in generators}
+    for key, value in params.items():
+        gen, dot, name = key.partition(".")
+        if dot:
+            if gen not in per:
+                raise ParameterError(
+                    key, value, f"a parameter of a generator being run, one of {list(per)}"
+                )
+            per[gen][name] = value
+            continue
+        takers = [g for g in generators if key in parameter_types(g)]
+        if not takers:
+            known = sorted({n for g in generators for n in parameter_types(g)})
+            raise ParameterError(key, value, f"a parameter of {list(generators)}: one of {known}")
+        for g in takers:
+            per[g][key] = value
+    return {g: coerce_params(g, p) for g, p in per.items()}
+
+
+def check_generator_params(generator: str, params: Mapping[str, Any]) -> dict[str, Any]:
+    """The parameters as the generator's ``Params`` stores them (checked, defaults filled)."""
+    return dataclasses.asdict(get_generator(generator, **params).params)
+
+
+# -- settings -------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class PlanSettings:
+    """The walk of a run (defaults: the seed paper's simulated walk, Sec. IV).
+
+    Attributes:
+        n_steps: forward steps; a closing step follows (``straight_walk``), integer >= 1.
+        step_length: [m] (paper 0.1). step_width: lateral foot spacing [m], > 0 (hip spacing).
+        step_duration: DSP + SSP [s], > 0 (paper 1.5).
+        dsp_duration: fixed double-support duration [s] in [0, step_duration); None: the shortest
+            DSP that keeps the CoM jerk within ``max_jerk`` (Eqs. 9-12).
+        max_jerk: jerk bound [m/s^3], > 0 (paper 20). max_com_speed: CoM speed in Eq. 9 [m/s].
+        shape: ZMP transfer in double support, one of :data:`SHAPES` (``"switch"`` is the instant
+            switch of Fig. 4(b)).
+        dt: generator sampling period [s], > 0 (paper 0.05).
+        com_height: LIPM height H [m]; None: the HOAP-2's walking CoM height
+            (:func:`zmpbench.sim.controller.walking_com_height`, 0.2363 m), in both modes.
+        initial_rest, final_rest: standing before and after the walk [s], >= 0.
+    """
+
+    n_steps: int = 10
+    step_length: float = 0.1
+    step_width: float = 0.078
+    step_duration: float = 1.5
+    dsp_duration: float | None = None
+    max_jerk: float = 20.0
+    max_com_speed: float = 0.2
+    shape: str = "linear"
+    dt: float = 0.05
+    com_height: float | None = None
+    initial_rest: float = 1.0
+    final_rest: float = 1.0
+
+    def __post_init__(self) -> None:
+        set_ = object.__setattr__
+        set_(self, "n_steps", integer("plan.n_steps", self.n_steps, 1, error=ParameterError))
+        set_(self, "step_length", as_float("plan.step_length", self.step_length, ParameterError))
+        for name in ("step_width", "step_duration", "max_jerk", "dt"):
+            set_(self, name, positive(f"plan.{name}", getattr(self, name), ParameterError))
+        for name in ("max_com_speed", "initial_rest", "final_rest"):
+            set_(self, name, non_negative(f"plan.{name}", getattr(self, name), ParameterError))
+        if self.dsp_duration is not None:
+            d = non_negative("plan.dsp_duration", self.dsp_duration, ParameterError)
+            if d >= self.step_duration:
+                raise ParameterError(
+                    "plan.dsp_duration", d, f"a duration in [0, {self.step_duration:g}) s"
+                )
+            set_(self, "dsp_duration", d)
+        if self.com_height is not None:
+            set_(self, "com_height", positive("plan.com_height", self.com_height, ParameterError))
+        if self.shape not in SHAPES:
+            raise ParameterError("plan.shape", self.shape, f"one of {list(SHAPES)}")
+
+    def height(self) -> float:
+        """The CoM height H used [m]."""
+        if self.com_height is not None:
+            return self.com_height
+        return robot_com_height()
+
+    def walk_kwargs(self) -> dict[str, Any]:
+        """Keywords of :meth:`FootstepPlan.straight_walk` (and of a terrain's planner)."""
+        return {
+            "n_steps": self.n_steps,
+            "step_length": self.step_length,
+            "step_width": self.step_width,
+            "step_duration": self.step_duration,
+            "dsp_duration": 0.0 if self.dsp_duration is None else self.dsp_duration,
+            "initial_rest": self.initial_rest,
+            "final_rest": self.final_rest,
+        }
+
+
+@dataclass(frozen=True)
+class SimSettings:
+    """Settings of a sim-mode run (passed to :func:`zmpbench.sim.simulate_walk`).
+
+    Attributes:
+        physics_dt: PyBullet step [s], > 0. swing_height: swing-foot clearance [m], > 0.
+        sensor_noise_n: standard deviation of the force-sensor noise [N], >= 0 (seeded by the
+            run's seed).
+    """
+
+    physics_dt: float = 0.001
+    swing_height: float = 0.02
+    sensor_noise_n: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("physics_dt", "swing_height"):
+            object.__setattr__(
+                self, name, positive(f"sim.{name}", getattr(self, name), ParameterError)
+            )
+        object.__setattr__(
+            self,
+            "sensor_noise_n",
+            non_negative("sim.sensor_noise_n", self.sensor_noise_n, ParameterError),
+        )
+
+
+@cache
+def robot_com_height() -> float:
+    """The HOAP-2's walking CoM height [m] (imports the simulation package, hence PyBullet)."""
+    from zmpbench.sim.controller import walking_com_height
+
+    return walking_com_height()[0]
+
+
+def _items(mapping: Mapping[str, Any] | Iterable[tuple[str, Any]] | None) -> tuple:
+    if mapping is None:
+        return ()
+    pairs = mapping.items() if isinstance(mapping, Mapping) else mapping
+    return tuple(sorted((str(k), v) for k, v in pairs))
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """Everything one run depends on; picklable, hashable, with a stable :attr:`key`.
+
+    Attributes:
+        generator: a registered generator name.
+        params: the generator's parameters, as sorted (name, value) pairs (build with
+            :meth:`make`, which takes a mapping).
+        terrain: a name from :func:`known_terrains`. terrain_params: sorted (name, value) pairs.
+        plan: the walk. mode: ``"model"`` or ``"sim"``. seed: the run's seed (sensor noise).
+        sim: simulation settings (used in sim mode only; not part of a model-mode key).
+    """
+
+    generator: str
+    params: tuple[tuple[str, Any], ...] = ()
+    terrain: str = "flat"
+    terrain_params: tuple[tuple[str, Any], ...] = ()
+    plan: PlanSettings = field(default_factory=PlanSettings)
+    mode: str = "model"
+    seed: int = 0
+    sim: SimSettings = field(default_factory=SimSettings)
+
+    def __post_init__(self) -> None:
+        if self.mode not in MODES:
+            raise ParameterError("mode", self.mode, f"one of {list(MODES)}")
+        object.__setattr__(self, "params", _items(self.params))
+        object.__setattr__(self, "terrain_params", _items(self.terrain_params))
+        object.__setattr__(self, "seed", integer("seed", self.seed, 0, error=ParameterError))
+
+    @classmethod
+    def make(
+        cls,
+        generator: str,
+        params: Mapping[str, Any] | None = None,
+        terrain: str = "flat",
+        terrain_params: Mapping[str, Any] | None = None,
+        plan: PlanSettings | None = None,
+        mode: str = "model",
+        seed: int = 0,
+        sim: SimSettings | None = None,
+    ) -> RunSpec:
+        """A spec with its generator, parameters and terrain checked now (not in a worker)."""
+        typed = coerce_params(generator, params or {})
+        check_generator_params(generator, typed)
+        check_terrain(terrain)
+        return cls(
+            generator=generator,
+            params=_items(typed),
+            terrain=terrain,
+            terrain_params=_items(terrain_params),
+            plan=plan or PlanSettings(),
+            mode=mode,
+            seed=seed,
+            sim=sim or SimSettings(),
+        )
+
+    def canonical(self) -> dict[str, Any]:
+        """The spec as plain JSON data (sorted keys); what :attr:`key` hashes."""
+        out: dict[str, Any] = {
+            "key_version": KEY_VERSION,
+            "generator": self.generator,
+            "params": {k: v for k, v in self.params},
+            "terrain": self.terrain,
+            "terrain_params": {k: v for k, v in self.terrain_params},
+            "plan": dataclasses.asdict(self.plan),
+            "mode": self.mode,
+            "seed": self.seed,
+        }
+        if self.mode == "sim":
+            out["sim"] = dataclasses.asdict(self.sim)
+        return out
+
+    @property
+    def key(self) -> str:
+        """16 hex digits of the SHA-256 of :meth:`canonical` (stable across runs and machines)."""
+        text = json.dumps(self.canonical(), sort_keys=True, separators=(",", ":"), default=str)
+        return hashlib.sha256(text.encode("utf-8")).hexdigest()[:16]
+
+    def identity(self) -> dict[str, Any]:
+        """The identity columns of this spec's row."""
+        out: dict[str, Any] = {
+            "key": self.key,
+            "generator": self.generator,
+            "terrain": self.terrain,
+            "mode": self.mode,
+            "seed": self.seed,
+            "shape": self.plan.shape,
+        }
+        for k, v in dataclasses.asdict(self.plan).items():
+            if k != "shape":
+                out[f"plan.{k}"] = v
+        if self.mode == "sim":
+            for k, v in dataclasses.asdict(self.sim).items():
+                out[f"sim.{k}"] = v
+        for k, v in self.terrain_params:
+            out[f"terrain.{k}"] = v
+        return out
+
+
+# -- execution ------------------------------------------------------------------------------------
+def build_plan(spec: RunSpec) -> FootstepPlan:
+    """The footstep plan of ``spec`` (DSPs from the jerk bound unless ``dsp_duration`` is set).
+
+    ``flat`` without parameters is :meth:`FootstepPlan.straight_walk`; any other terrain places
+    the footsteps with ``zmpbench.terrain.footsteps.plan_footsteps`` (same ``n_steps``, step
+    length and width, a closing step) and times them like ``straight_walk``.
+    """
+    s = spec.plan
+    if spec.terrain == "flat" and not spec.terrain_params:
+        plan = FootstepPlan.straight_walk(**s.walk_kwargs())
+    else:
+        from zmpbench.terrain import get_terrain
+        from zmpbench.terrain.footsteps import plan_footsteps
+
+        terrain = get_terrain(spec.terrain, **dict(spec.terrain_params))
+        steps = plan_footsteps(
+            terrain, s.n_steps, step_length=s.step_length, step_width=s.step_width
+        )
+        n = len(steps) - 2
+        dsp = 0.0 if s.dsp_duration is None else s.dsp_duration
+        plan = FootstepPlan(
+            footsteps=steps,
+            ssp_durations=(s.step_duration - dsp,) * n,
+            dsp_durations=(dsp,) * (n + 1),
+            initial_rest=s.initial_rest,
+            final_rest=s.final_rest,
+        )
+    if s.dsp_duration is None:
+        plan = plan.with_dsp_from_jerk_bound(s.max_jerk, s.max_com_speed, s.height())
+    return plan
+
+
+def measured_com_speed_peak(com: np.ndarray, dt: float) -> float:
+    """Peak horizontal speed of a measured CoM [m/s]: central differences
+    (``numpy.gradient``) of the x, y samples, then :func:`analysis.metrics.peak_speed`."""
+    if com.shape[0] < 2:
+        return math.nan
+    return peak_speed(np.gradient(np.asarray(com)[:, :2], dt, axis=0))
+
+
+def _plan_columns(traj: Trajectory) -> dict[str, Any]:
+    s = summary(traj, include_params=False)
+    out: dict[str, Any] = {}
+    plan = traj.reference.plan
+    out["plan_dsp_max_s"] = float(max(plan.dsp_durations)) if plan is not None else None
+    for stat in ("rms", "max"):
+        for axis in ("x", "y", "norm"):
+            out[f"plan_zmp_error_{stat}_{axis}_m"] = s[f"zmp_error_{stat}_{axis}_m"]
+    out["plan_support_margin_min_m"] = s["support_margin_min_m"]
+    out["plan_jerk_max_abs_x_m_s3"] = s["jerk_max_abs_x_m_s3"]
+    out["plan_jerk_max_abs_y_m_s3"] = s["jerk_max_abs_y_m_s3"]
+    out["plan_jerk_max_abs_m_s3"] = max(s["jerk_max_abs_x_m_s3"], s["jerk_max_abs_y_m_s3"])
+    out["plan_com_speed_peak_m_s"] = s["com_speed_peak_m_s"]
+    out["setup_time_s"] = s["setup_time_s"]
+    out["compute_time_per_sample_s"] = s["compute_time_per_sample_s"]
+    return out
+
+
+_MEAS_KEYS = (
+    "meas_zmp_error_rms_x_m",
+    "meas_zmp_error_rms_y_m",
+    "meas_zmp_error_max_x_m",
+    "meas_zmp_error_max_y_m",
+    "meas_zmp_margin_min_ss_m",
+    "meas_zmp_inside_share_ss",
+    "meas_jerk_max_abs_x_m_s3",
+    "meas_jerk_max_abs_y_m_s3",
+    "meas_jerk_max_abs_m_s3",
+    "meas_com_speed_peak_m_s",
+    "simulated_time_s",
+    "wall_time_s",
+    "real_time_factor",
+)
+
+
+def _bound(spec: RunSpec) -> float | None:
+    return spec.plan.max_jerk if spec.plan.dsp_duration is None else None
+
+
+def _outcome_model(spec: RunSpec, traj: Trajectory) -> dict[str, Any]:
+    return {
+        "status": "planned",
+        "error": None,
+        "fell": None,
+        "time_of_fall_s": None,
+        "fall_reason": None,
+        "steps_completed": None,
+        "steps_planned": traj.reference.plan.n_swings if traj.reference.plan else None,
+        "distance_m": None,
+    }
+
+
+def _clean(value: Any) -> Any:
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def _run_model(spec: RunSpec) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    plan = build_plan(spec)
+    reference = zmp_reference(plan, spec.plan.dt, spec.plan.shape)
+    model = LIPM(spec.plan.height())
+    traj = get_generator(spec.generator, **dict(spec.params)).generate(reference, model)
+    row = _outcome_model(spec, traj)
+    row.update(_plan_columns(traj))
+    row.update({k: None for k in _MEAS_KEYS})
+    row["meas_jerk_within_bound"] = None
+    row["com_height_m"] = model.com_height
+    traces = {
+        "times": traj.times,
+        "zmp": traj.zmp,
+        "com": traj.com,
+        "zmp_reference": reference.zmp,
+    }
+    return _finish(spec, row, traj.params), traces
+
+
+def _run_sim(spec: RunSpec, gui: bool = False) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    import inspect
+
+    from analysis.walk_metrics import reference_zmp, walk_summary
+    from zmpbench.sim import simulate_walk
+
+    plan = build_plan(spec)
+    kwargs: dict[str, Any] = {
+        "generator_dt": spec.plan.dt,
+        "physics_dt": spec.sim.physics_dt,
+        "swing_height": spec.sim.swing_height,
+        "sensor_noise_n": spec.sim.sensor_noise_n,
+        "seed": spec.seed,
+        "com_height": spec.plan.height(),
+        "reference_shape": spec.plan.shape,
+    }
+    accepted = inspect.signature(simulate_walk).parameters
+    if spec.terrain != "flat" or spec.terrain_params:
+        from zmpbench.terrain import get_terrain
+
+        if "terrain" not in accepted:
+            raise ParameterError(
+                "terrain", spec.terrain, "flat in sim mode", "simulate_walk has no terrain= yet"
+            )
+        kwargs["terrain"] = get_terrain(spec.terrain, **dict(spec.terrain_params))
+    if gui:
+        if "gui" not in accepted:
+            raise ParameterError("--gui", True, "a simulation with a GUI mode", "not available yet")
+        kwargs["gui"] = True
+    res = simulate_walk(plan, spec.generator, dict(spec.params), **kwargs)
+    w = walk_summary(res, jerk_bound=spec.plan.max_jerk)
+    status = "fell" if res.fell else ("walked" if res.completed else "stopped")
+    row: dict[str, Any] = {
+        "status": status,
+        "error": None,
+        "fell": bool(res.fell),
+        "time_of_fall_s": w["time_of_fall"],
+        "fall_reason": w["fall_reason"],
+        "steps_completed": w["steps_completed"],
+        "steps_planned": w["steps_planned"],
+        "distance_m": w["distance_m"],
+    }
+    row.update(_plan_columns(res.trajectory))
+    for stat in ("rms", "max"):
+        for axis in ("x", "y"):
+            row[f"meas_zmp_error_{stat}_{axis}_m"] = w[f"zmp_error_{stat}_{axis}_m"]
+    row["meas_zmp_margin_min_ss_m"] = w["zmp_margin_min_ss_m"]
+    row["meas_zmp_inside_share_ss"] = w["zmp_inside_fraction"]
+    row["meas_jerk_max_abs_x_m_s3"] = w["max_abs_jerk_x"]
+    row["meas_jerk_max_abs_y_m_s3"] = w["max_abs_jerk_y"]
+    row["meas_jerk_max_abs_m_s3"] = w["max_abs_jerk"]
+    row["meas_com_speed_peak_m_s"] = measured_com_speed_peak(res.com, res.physics_dt)
+    row["simulated_time_s"] = w["simulated_time_s"]
+    row["wall_time_s"] = w["wall_time_s"]
+    row["real_time_factor"] = w["real_time_factor"]
+    bound = _bound(spec)
+    mj = row["meas_jerk_max_abs_m_s3"]
+    row["meas_jerk_within_bound"] = None if bound is None or mj is None else bool(mj <= bound)
+    row["com_height_m"] = float(res.com_height)
+    sl = slice(None, None, TRACE_EVERY)
+    traces = {
+        "times": res.times[sl],
+        "zmp": res.zmp[sl],
+        "com": res.com[sl, :2],
+        "zmp_reference": reference_zmp(res)[sl],
+    }
+    return _finish(spec, row, res.generator_params), traces
+
+
+def _finish(spec: RunSpec, row: dict[str, Any], params: Mapping[str, Any]) -> dict[str, Any]:
+    bound = _bound(spec)
+    row["jerk_bound_m_s3"] = bound
+    pj = row["plan_jerk_max_abs_m_s3"]
+    row["plan_jerk_within_bound"] = None if bound is None else bool(pj <= bound)
+    out = spec.identity()
+    for k, v in dict(params).items():
+        out[f"param.{k}"] = v if v is None or isinstance(v, (bool, int, float, str)) else str(v)
+    out.update(row)
+    return {k: _clean(v) for k, v in out.items()}
+
+
+def error_row(spec: RunSpec, exc: BaseException) -> dict[str, Any]:
+    """The row of a run that raised a zmpbench error: identity, ``status="error"``, the text."""
+    out = spec.identity()
+    for k, v in spec.params:
+        out[f"param.{k}"] = v
+    out["status"] = "error"
+    out["error"] = f"{type(exc).__name__}: {exc}"
+    return out
+
+
+def execute_with_traces(
+    spec: RunSpec, gui: bool = False
+) -> tuple[dict[str, Any], dict[str, np.ndarray] | None]:
+    """Run ``spec``: its row (see the module docstring) and its traces for plots
+    (``times``, ``zmp``, ``com``, ``zmp_reference``; measured at 100 Hz in sim mode, the plan in
+    model mode). A zmpbench error inside the run (e.g. a QP solver failure, an unreachable plan)
+    gives an error row and no traces; anything else propagates."""
+    try:
+        if spec.mode == "model":
+            return _run_model(spec)
+        return _run_sim(spec, gui=gui)
+    except ZmpBenchError as exc:
+        return error_row(spec, exc), None
+
+
+def execute(spec: RunSpec) -> dict[str, Any]:
+    """Run ``spec`` and return its row (see :func:`execute_with_traces`)."""
+    return execute_with_traces(spec)[0]
+
+
+def all_generators() -> list[str]:
+    """Every registered generator (the default of ``compare`` and ``sweep``)."""
+    return list_generators()

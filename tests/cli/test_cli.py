@@ -1,0 +1,182 @@
+"""The zmpbench command through its real entry point: every subcommand, exit codes, bad input."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from analysis.runs import PlanSettings, RunSpec
+from analysis.sweep import JOURNAL, read_table
+from zmpbench import generator_class, list_generators
+from zmpbench.cli import main
+
+SHORT = ["--steps", "1", "--initial-rest", "0.5", "--final-rest", "0.5"]
+
+
+def test_generators_lists_the_registry_with_defaults(capsys):
+    assert main(["generators", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert sorted(data["generators"]) == list_generators()
+    for name, info in data["generators"].items():
+        defaults = {k: p["default"] for k, p in info["parameters"].items()}
+        assert defaults == generator_class(name).parameters()
+    assert "flat" in data["terrains"]
+
+
+@pytest.mark.parametrize("command", ["generators", "run", "compare", "sweep", "figures"])
+def test_help_everywhere(command, capsys):
+    assert main([command, "--help"]) == 0
+    assert "--out" in capsys.readouterr().out
+
+
+def test_run_model_writes_the_row_of_its_spec(tmp_path, capsys):
+    out = tmp_path / "run"
+    argv = ["run", "linear_mpc", "--mode", "model", "--param", "horizon=24", "--out", str(out)]
+    assert main(argv + SHORT) == 0
+    row = json.loads((out / "run.json").read_text())
+    plan = PlanSettings(n_steps=1, initial_rest=0.5, final_rest=0.5)
+    spec = RunSpec.make("linear_mpc", {"horizon": 24}, plan=plan)
+    assert row["key"] == spec.key and row["param.horizon"] == 24 and row["status"] == "planned"
+    assert read_table(out)[0]["key"] == spec.key
+    assert (out / "report.md").exists() and (out / "overlay_flat_linear.png").exists()
+    assert "model only" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(
+    "extra, message",
+    [
+        (
+            ["--param", "horizon=-3"],
+            r"linear_mpc.horizon = -3 is not accepted: expected an integer [1, 2000]",
+        ),
+        (["--param", "horizn=3"], "horizn"),
+        (["--param", "horizon"], "NAME=VALUE"),
+        (["--param", "horizon=abc"], "type int"),
+        (["--max-jerk", "0.5"], "max_jerk = 0.5"),
+        (["--dsp-duration", "2"], "plan.dsp_duration = 2.0"),
+        (["--terrain", "moon"], "terrain = 'moon'"),
+        (["--mode", "walk"], "invalid choice"),
+    ],
+)
+def test_run_bad_arguments_exit_2_with_a_message(extra, message, tmp_path, capsys):
+    argv = ["run", "linear_mpc", "--mode", "model", "--out", str(tmp_path)] + extra
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err
+
+
+def test_unknown_generator_lists_the_known_ones(capsys):
+    assert main(["run", "nope", "--mode", "model"]) == 2
+    err = capsys.readouterr().err
+    assert "unknown generator 'nope'" in err and "convolution_sum" in err
+
+
+def test_gui_without_a_display_is_a_clear_error(monkeypatch, capsys):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    assert main(["run", "convolution_sum", "--mode", "sim", "--gui"]) == 2
+    assert "--gui needs a display" in capsys.readouterr().err
+
+
+def test_params_files_toml_and_yaml_equal_the_options(tmp_path):
+    toml = tmp_path / "p.toml"
+    toml.write_text("[linear_mpc]\nhorizon = 24\nzmp_weight = 1e3\n[plan]\nn_steps = 1\n")
+    yaml = tmp_path / "p.yaml"
+    yaml.write_text("linear_mpc:\n  horizon: 24\n  zmp_weight: 1e3\nplan:\n  n_steps: 1\n")
+    keys = []
+    for f in (toml, yaml):
+        out = tmp_path / f.suffix[1:]
+        assert main(["run", "linear_mpc", "--mode", "model", "--params-file", str(f),
+                     "--out", str(out), "--quiet", "--no-plots"]) == 0  # fmt: skip
+        keys.append(json.loads((out / "run.json").read_text())["key"])
+    out = tmp_path / "opts"
+    assert main(["run", "linear_mpc", "--mode", "model", "--param", "horizon=24", "--param",
+                 "zmp_weight=1000", "--steps", "1", "--out", str(out), "--quiet",
+                 "--no-plots"]) == 0  # fmt: skip
+    assert keys == [json.loads((out / "run.json").read_text())["key"]] * 2
+
+
+def test_params_file_errors(tmp_path, capsys):
+    bad = tmp_path / "p.toml"
+    bad.write_text("[moon]\nx = 1\n")
+    assert main(["run", "linear_mpc", "--mode", "model", "--params-file", str(bad)]) == 2
+    assert "[moon]" in capsys.readouterr().err
+    js = tmp_path / "p.json"
+    js.write_text("{}")
+    assert main(["run", "linear_mpc", "--mode", "model", "--params-file", str(js)]) == 2
+    assert "a .toml, .yaml or .yml file" in capsys.readouterr().err
+
+
+def test_compare_model_table_report_and_plots(tmp_path):
+    out = tmp_path / "cmp"
+    argv = ["compare", "-g", "convolution_sum,preview_control", "-t", "flat", "--mode", "model",
+            "--executor", "serial", "--out", str(out), "--quiet"] + SHORT  # fmt: skip
+    assert main(argv) == 0
+    rows = read_table(out)
+    assert {(r["generator"], r["shape"]) for r in rows} == {
+        (g, s) for g in ("convolution_sum", "preview_control") for s in ("linear", "switch")
+    }
+    report = (out / "report.md").read_text()
+    assert "DSP design lowers jerk against the instant switch (planned)" in report
+    assert (out / "metrics.png").exists() and (out / "overlay_flat_switch.png").exists()
+    assert main(["compare", "-g", "nope", "--mode", "model"]) == 2
+
+
+def test_sweep_resumes_without_recomputing(tmp_path, capsys):
+    out = tmp_path / "sw"
+    argv = ["sweep", "-g", "linear_mpc,convolution_sum", "--grid", "max_jerk=15,30",
+            "--grid", "param.horizon=8,16", "--executor", "serial", "--out", str(out),
+            "--no-plots"] + SHORT  # fmt: skip
+    assert main(argv) == 0
+    assert "6 runs executed, 0 found done" in capsys.readouterr().out
+    journal = (out / JOURNAL).read_text()
+    assert main(argv) == 0
+    assert "0 runs executed, 6 found done" in capsys.readouterr().out
+    assert (out / JOURNAL).read_text() == journal
+    assert main(["sweep", "--grid", "max_jerkk=1", "--out", str(out)]) == 2
+    assert "max_jerkk" in capsys.readouterr().err
+    assert main(["sweep", "--out", str(out)]) == 2
+    assert main(["sweep", "--grid", "dt=0.05", "--workers", "0", "--out", str(out)]) == 2
+
+
+def test_figures_runs_the_paper_scripts(tmp_path):
+    assert main(["figures", "--only", "fig2,fig3", "--out", str(tmp_path), "--quiet"]) == 0
+    for name in ("fig2", "fig3"):
+        for ext in ("png", "svg", "json"):
+            assert (tmp_path / f"{name}.{ext}").exists()
+    assert main(["figures", "--only", "fig99", "--out", str(tmp_path)]) == 2
+
+
+def test_python_dash_m_entry_point(tmp_path):
+    """The installed module entry point: a sweep on the process pool, then a parameter error."""
+    out = tmp_path / "sub"
+    ok = subprocess.run(
+        [sys.executable, "-m", "zmpbench", "sweep", "-g", "preview_control", "--grid",
+         "dt=0.05,0.02", "--workers", "2", "--out", str(out), "--quiet", "--no-plots"] + SHORT,
+        capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    assert ok.returncode == 0, ok.stderr
+    assert len(read_table(out)) == 2
+    bad = subprocess.run(
+        [sys.executable, "-m", "zmpbench", "run", "preview_control", "--mode", "model",
+         "--param", "preview_time=-1"],
+        capture_output=True, text=True, timeout=60,
+    )  # fmt: skip
+    assert bad.returncode == 2
+    assert "preview_control.preview_time = -1.0" in bad.stderr and "(0, 60] s" in bad.stderr
+    assert "Traceback" not in bad.stderr
+
+
+@pytest.mark.slow
+def test_run_sim_short_walk(tmp_path, capsys):
+    """A 2-swing walk in PyBullet; a fall would be a result (exit 0), not a failure."""
+    out = tmp_path / "sim"
+    assert main(["run", "convolution_sum", "--mode", "sim", "--out", str(out)] + SHORT) == 0
+    row = json.loads((out / "run.json").read_text())
+    assert row["status"] in ("walked", "fell", "stopped")
+    assert row["steps_planned"] == 2 and row["real_time_factor"] > 0
+    assert row["meas_jerk_max_abs_m_s3"] is not None
+    assert (out / "overlay_flat_linear.png").exists()
