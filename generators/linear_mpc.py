@@ -10,9 +10,7 @@ strong perturbations", Humanoids 2006. Every MPC period ``T`` the CoM jerks of t
 with ``p = C X`` the cart-table ZMP (Kajita 2003 Eq. 7 sampled at ``T``; Wieber 2006 Eqs. 5-8
 give the prediction matrices ``p = P_ps X_k + P_pu U``), ``u_{k-1}`` the jerk applied last.
 The first jerk is applied over one period, then the problem is solved again (receding horizon).
-The polygon constraints couple x and y; each polygon's ``A p <= b`` rows are padded to a fixed
-count (the largest polygon of the reference) by repeating its last edge, so the constraint
-matrix keeps one sparsity pattern and only its numbers change.
+The polygon constraints couple x and y.
 
 Defaults: ``T = 0.1 s``, ``N = 16`` as Wieber 2006 (Sec. V; also Herdt et al. 2010); cost mostly
 jerk with a small ZMP term (see :class:`Params`). The ZMP is constrained at the ``N`` MPC samples
@@ -25,10 +23,12 @@ Sec. III); with ``jerk_weight = 0``, ``jerk_rate_weight = R``, ``zmp_weight = Q_
 ``period = dt``, ``horizon = N_L`` and ``terminal_cost=True`` (the DARE's cost-to-go on
 Katayama's augmented state at the horizon's end) it is exactly Kajita's preview control.
 
-The QP is set up once per walk (at its first sample) with OSQP's own interface and updated with
-new vectors (and constraint numbers when the polygons in the horizon change), warm-started from
-the previous solution shifted by one period. Any other solver name goes through
-``qpsolvers.solve_qp``.
+OSQP (its own interface) solves the QP condensed, the jerks the only variables, up to
+``CONDENSED_MAX_HORIZON`` (:class:`_CondensedQP`): with every polygon bounded in one fixed set of
+directions the constraint matrix never changes, only vectors do, and each solve is warm-started
+from the previous primal and dual solutions shifted by one period. Longer horizons, and any other
+solver name (through ``qpsolvers.solve_qp``), use the sparse form with the states as variables
+and the dynamics as equality rows (:class:`_SparseQP`).
 """
 
 from __future__ import annotations
@@ -290,7 +290,7 @@ class LinearMPC(PatternGenerator):
             )
         n, m, N = len(reference), s.m, self.params.horizon
         zref = np.asarray(reference.zmp, dtype=float)
-        qp = _PolygonQP(self.params, s, reference) if self.params.constraints else None
+        qp = _polygon_qp(self.params, s, reference) if self.params.constraints else None
         Apow = np.empty((m + 1, 3, 3))
         Bsum = np.empty((m + 1, 3))
         Apow[0], Bsum[0] = np.eye(3), 0.0
@@ -326,8 +326,178 @@ class LinearMPC(PatternGenerator):
         )
 
 
-class _PolygonQP:
-    """The constrained QP of one walk, in sparse (non-condensed) form.
+#: Largest horizon solved by OSQP in the condensed form (:class:`_CondensedQP`); longer horizons
+#: use the sparse form (:class:`_SparseQP`), whose cost grows like N instead of N^2. At N = 64
+#: a condensed iteration costs ~80 us against ~30 us sparse (``docs/generators/linear_mpc.md``).
+CONDENSED_MAX_HORIZON = 32
+
+#: OSQP settings of the condensed QP besides :class:`Params`' tolerances and iteration limit.
+#: ``check_termination``: OSQP's default 25 makes every solve run >= 25 iterations, where the
+#: warm-started QP usually converges in 10-20. ``scaling``: OSQP's Ruiz equilibration (its
+#: default, 10 passes) stays on: the condensed rows' coefficients grow like (i T)^3 along the
+#: horizon and the equilibration brings them to one scale (without it the weak-ZMP-weight walks
+#: of the tests need up to 4700 iterations instead of 700).
+OSQP_SETTINGS: dict[str, Any] = {
+    "check_termination": 5,
+    "scaling": 10,
+    "warm_starting": True,
+    "polishing": False,
+    "verbose": False,
+}
+
+
+def _polygon_qp(params: Params, s: MPCSetup, reference: ZmpReference) -> _CondensedQP | _SparseQP:
+    """The constrained QP of one walk: condensed for OSQP up to CONDENSED_MAX_HORIZON."""
+    if params.solver == "osqp" and params.horizon <= CONDENSED_MAX_HORIZON:
+        return _CondensedQP(params, s, reference)
+    return _SparseQP(params, s, reference)
+
+
+def distinct_directions(normals: np.ndarray, tol: float = 1e-9) -> np.ndarray:
+    """The distinct rows of ``normals`` ((k, 2) unit vectors, equal within ``tol``), in order."""
+    out: list[np.ndarray] = []
+    for n in np.asarray(normals, dtype=float):
+        if not any(np.abs(n - d).max() <= tol for d in out):
+            out.append(n)
+    return np.array(out)
+
+
+def support_bounds(vertices: np.ndarray, directions: np.ndarray) -> np.ndarray:
+    """Support function ``b_j = max_v d_j . v`` of a polygon in each direction [m].
+
+    For a convex polygon whose own edge normals are among ``directions``, ``{p : D p <= b}`` is
+    the polygon exactly: its own edges' rows are its half-planes, and every other row is a
+    supporting line through a vertex, which cuts nothing off.
+    """
+    return np.max(np.asarray(vertices, dtype=float) @ np.asarray(directions).T, axis=0)
+
+
+class _CondensedQP:
+    """The constrained QP of one walk for OSQP, condensed: only the jerks are variables.
+
+    Variables ``U = (U_x, U_y)`` (2N jerks [m/s^3]); cost ``1/2 U' diag(H, H) U + g' U`` with
+    ``H, g`` of :class:`MPCSetup` (the closed-form problem); polygon rows
+    ``d . (Zu[s] U_x, Zu[s] U_y) <= b - d . (Zx[s] X_k)`` at every constrained sample ``s`` (the
+    N MPC samples, then the fine samples of the first period). Eliminating the states removes
+    the dynamics equality rows, which ADMM satisfies only slowly along the horizon's chain:
+    with ``zmp_weight = 100`` the sparse form needs up to 5000-8700 iterations, this one 700.
+
+    The rows of a sample's polygon are chosen once per walk:
+
+    * fixed directions (when the reference's polygons have at most ``2 E`` distinct edge
+      normals, ``E`` the largest edge count; a straight walk has 8 for E = 6): every sample has
+      one row per normal ``d`` of the whole reference, bounded by its polygon's support
+      function (:func:`support_bounds`), so the feasible set is each polygon exactly. The
+      matrix is constant, a new polygon moves only bounds, and OSQP never refactorises;
+    * otherwise (e.g. a turning walk, every yaw adds normals) each polygon's own edges, padded
+      to ``E`` rows by repeating the last: the numbers change, and OSQP refactorises, when the
+      polygons in the horizon change.
+
+    Each solve is warm-started from the previous primal and dual solutions shifted one period.
+    """
+
+    def __init__(self, params: Params, s: MPCSetup, reference: ZmpReference) -> None:
+        self.params, self.s = params, s
+        N, m = params.horizon, s.m
+        hs = [polygon_halfspaces(poly) for poly in reference.polygons]
+        E = max(a.shape[0] for a, _ in hs)
+        dirs = distinct_directions(np.vstack([a for a, _ in hs]))
+        self.fixed = len(dirs) <= 2 * E
+        if self.fixed:
+            self.dirs = dirs
+            self.polyb = np.array([support_bounds(v, dirs) for v in reference.polygons])
+        else:
+            self.polyA = np.empty((len(hs), E, 2))
+            self.polyb = np.empty((len(hs), E))
+            for i, (a, b) in enumerate(hs):
+                pad = E - a.shape[0]
+                self.polyA[i] = np.vstack([a, np.repeat(a[-1:], pad, axis=0)])
+                self.polyb[i] = np.concatenate([b, np.repeat(b[-1:], pad)])
+        self.R = R = self.polyb.shape[1]  # rows per constrained sample
+        # Polygon of each constrained sample k + offsets[j]; the final one beyond the end.
+        self.offsets = np.concatenate([np.arange(1, N + 1) * m, np.arange(1, m)])
+        sidx = np.asarray(reference.support_index, dtype=np.intp)
+        self.support = np.concatenate([sidx, np.full(N * m + 1, sidx[-1])])
+        S = len(self.offsets)
+        # Sparsity of the rows: Zu's own (lower triangle; u_0 only at the fine samples) times
+        # the axes a row's normal can have (both for per-edge rows, whose normals change).
+        axes = (dirs != 0.0) if self.fixed else np.ones((R, 2), dtype=bool)
+        mask = axes[None, :, :, None] & (s.Zu != 0.0)[:, None, None, :]  # (S, R, 2, N)
+        rows, cols = np.nonzero(mask.reshape(S * R, 2 * N))
+        order = np.lexsort((rows, cols))  # column-major: OSQP's CSC order
+        self.rows, self.cols = rows[order], cols[order]
+        self.indptr = np.searchsorted(self.cols, np.arange(2 * N + 1))
+        self.shape = (S * R, 2 * N)
+        self.P = sp.triu(sp.block_diag([s.H, s.H]), format="csc")
+        self.lo = np.full(S * R, -np.inf)
+        self.up = np.empty(S * R)
+        self.solver: Any = None
+        self.last_idx: np.ndarray | None = None
+        self.x_ws = np.zeros(2 * N)
+        self.y_ws = np.zeros(S * R)
+
+    def _row_values(self, idx: np.ndarray) -> np.ndarray:
+        """Non-zeros of the polygon rows (CSC order) for the polygons ``idx`` of the samples."""
+        a = self.dirs[None] if self.fixed else self.polyA[idx]  # (S or 1, R, 2)
+        Zu = self.s.Zu
+        dense = (a[:, :, :, None] * Zu[:, None, None, :]).reshape(self.shape)
+        return dense[self.rows, self.cols]
+
+    def solve(self, k: int, X: np.ndarray, u_prev: np.ndarray, r: np.ndarray) -> np.ndarray:
+        """First jerk (x, y) at sample ``k`` from state X (3, 2), last jerk, reference r (N, 2)."""
+        p, s, N = self.params, self.s, self.params.horizon
+        idx = self.support[k + self.offsets]  # (S,) polygon of each constrained sample
+        z = s.Zx @ X  # (S, 2) free ZMP response (zero jerk)
+        ub = self.up.reshape(-1, self.R)
+        if self.fixed:
+            np.subtract(self.polyb[idx], z @ self.dirs.T, out=ub)
+        else:
+            np.subtract(self.polyb[idx], np.einsum("sed,sd->se", self.polyA[idx], z), out=ub)
+        g = s.Gx @ X + s.Gr @ r + np.outer(s.Gu, u_prev) + np.outer(s.Gt, r[-1])  # (N, 2)
+        q = g.T.reshape(-1)
+        if self.solver is None:
+            self.solver = osqp.OSQP()
+            A = sp.csc_matrix((self._row_values(idx), self.rows, self.indptr), shape=self.shape)
+            self.solver.setup(
+                self.P,
+                q,
+                A,
+                self.lo,
+                self.up,
+                eps_abs=p.eps_abs,
+                eps_rel=p.eps_rel,
+                max_iter=p.max_iter,
+                **OSQP_SETTINGS,
+            )
+            # Cold start from the unconstrained minimiser -H^-1 g (Wieber 2006, Sec. III).
+            U0 = -scipy.linalg.cho_solve(scipy.linalg.cho_factor(s.H), g)
+            self.solver.warm_start(x=U0.T.reshape(-1))
+        else:
+            if self.fixed or np.array_equal(idx, self.last_idx):
+                self.solver.update(q=q, u=self.up)
+            else:
+                self.solver.update(q=q, u=self.up, Ax=self._row_values(idx))
+            self.solver.warm_start(x=self.x_ws, y=self.y_ws)
+        self.last_idx = idx
+        res = self.solver.solve(raise_error=False)
+        if res.info.status_val != osqp.SolverStatus.OSQP_SOLVED:
+            raise SolverError(k * s.dt, str(res.info.status), "osqp")
+        self._shift(res.x, res.y)
+        return np.array([res.x[0], res.x[N]])
+
+    def _shift(self, x: np.ndarray, y: np.ndarray) -> None:
+        """Warm start of the next solve: the plan one period on, its last period repeated; the
+        fine samples' multipliers (new samples) zero."""
+        N, R = self.params.horizon, self.R
+        u, w = x.reshape(2, N), self.x_ws.reshape(2, N)
+        w[:, :-1], w[:, -1] = u[:, 1:], u[:, -1]
+        pol, w = y[: N * R].reshape(N, R), self.y_ws.reshape(-1, R)
+        w[: N - 1], w[N - 1], w[N:] = pol[1:], pol[-1], 0.0
+
+
+class _SparseQP:
+    """The constrained QP of one walk, in sparse (non-condensed) form: used for the qpsolvers
+    backends, and for OSQP beyond :data:`CONDENSED_MAX_HORIZON`.
 
     Variables per axis ``d``: the jerks ``u_0..u_{N-1}`` then the states ``X_1..X_N``; the
     dynamics ``X_{i+1} = A X_i + B u_i`` are equality rows (constant numbers, right-hand side
@@ -553,4 +723,12 @@ def solver_names() -> list[str]:
     return sorted({"osqp", *_qpsolvers_available()})
 
 
-__all__ = ["LinearMPC", "MPCSetup", "Params", "solver_names"]
+__all__ = [
+    "CONDENSED_MAX_HORIZON",
+    "LinearMPC",
+    "MPCSetup",
+    "Params",
+    "distinct_directions",
+    "solver_names",
+    "support_bounds",
+]

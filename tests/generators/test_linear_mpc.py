@@ -155,3 +155,39 @@ def test_backend_failure_is_reraised_as_solver_error():
     exception reaches the user as zmpbench's SolverError with the time and the reason."""
     with pytest.raises(SolverError, match=r"quadprog failed at t = 0\.000 s.*positive definite"):
         LinearMPC(zmp_weight=100.0, solver="quadprog").generate(_walk(0.05), LIPM(H))
+
+
+def test_fixed_direction_rows_describe_the_same_polygons():
+    """Every polygon of a walk, bounded in all the walk's edge directions by its support
+    function, admits exactly the points its own edges admit (random points, 1e-9 m of slack
+    for the points on an edge line)."""
+    from generators.linear_mpc import distinct_directions, support_bounds
+    from zmpbench.reference import polygon_halfspaces
+
+    ref = _walk(0.02)
+    dirs = distinct_directions(np.vstack([polygon_halfspaces(v)[0] for v in ref.polygons]))
+    assert len(dirs) > max(len(v) for v in ref.polygons)  # more rows than any one polygon's
+    rng = np.random.default_rng(0)
+    for v in ref.polygons:
+        a, b = polygon_halfspaces(v)
+        lo, hi = v.min(axis=0) - 0.02, v.max(axis=0) + 0.02
+        pts = rng.uniform(lo, hi, size=(4000, 2))
+        own = np.max(pts @ a.T - b, axis=1)
+        fixed = np.max(pts @ dirs.T - support_bounds(v, dirs), axis=1)
+        clear = np.abs(own) > 1e-9
+        np.testing.assert_array_equal(own[clear] <= 0, fixed[clear] <= 0)
+        assert 0.1 < np.mean(own <= 0) < 0.9  # points on both sides: the test can fail
+
+
+def test_condensed_and_sparse_osqp_give_the_same_walk(monkeypatch):
+    """OSQP solves the condensed QP (jerks only) up to CONDENSED_MAX_HORIZON and the sparse one
+    (jerks and states) beyond; with the threshold moved, the two forms of the same QP give the
+    same walk to OSQP's tolerance, constraints active (zmp_weight = 100)."""
+    import generators.linear_mpc as lm
+
+    ref = _walk(0.05)
+    a = LinearMPC(zmp_weight=100.0).generate(ref, LIPM(H))
+    monkeypatch.setattr(lm, "CONDENSED_MAX_HORIZON", 0)
+    b = LinearMPC(zmp_weight=100.0).generate(ref, LIPM(H))
+    np.testing.assert_allclose(b.com, a.com, atol=1e-4)
+    assert np.max(np.abs(b.com - a.com)) > 0  # the two forms were both used
