@@ -30,6 +30,39 @@ against gravity) and placed in the world through T:
    IK runs at every physics step; the default 5 ms knots differ from it by < 1e-5 rad (tested; the largest at lift-off, where
    the raised cosine starts with a step in acceleration).
 
+On uneven terrain (``terrain=``, :mod:`zmpbench.terrain`) three things change, and on flat ground
+none of them does anything:
+
+* **CoM height** (:func:`com_height_schedule`): in double support ``j`` the CoM target is ``H``
+  above the *lower* of the two feet plus ``com_rise_fraction`` (default 0.25) of their height
+  difference, constant; during single support it passes to the next double support's level by a
+  quintic ``10u^3 - 15u^4 + 6u^5`` over the first ``com_blend_share`` (default all) of the SSP
+  (zero vertical speed and acceleration at both ends). Why: at lift-off the CoM is 0.80-0.84 of
+  the way to the new support foot; with the CoM ``H`` above that foot the rear leg cannot reach
+  its own (hip-ankle distance > 0.2 m) on 30 mm / 125 mm stairs or a 10 deg upslope, and going
+  down the rear ankle passes -60 deg; fractions 0.15-0.35 keep every static double support of
+  the paper's terrains reachable (:func:`zmpbench.terrain.footsteps.pair_reachable`), 0.25 is the
+  middle. Its effect on the ZMP is measured by :meth:`WalkingController.vertical_zmp_error`.
+* **Swing foot** (:func:`zmpbench.sim.swing.terrain_swing_positions`, :attr:`swing_shapes`): a
+  swing that is not level (different heights or tilts at its ends, or terrain under its path
+  above the lift-off height) travels from lift-off to landing over ``[w0, 1 - w1]`` of the swing
+  only, under a clearance bump ``h (1 - cos 2 pi u) / 2`` spanning the whole swing. ``w0 =
+  swing_window[0]`` (0.1) if the sole's path crosses an edge up (a riser ahead: the foot rises
+  before travelling), ``w1 = swing_window[1]`` (0.2) if it crosses an edge down (the foot comes
+  down almost vertically). Why these numbers: with a 20 mm bump, 30 mm / 125 mm stairs up leave
+  the toe 17 mm below the riser's edge without the first window; 15 mm / 100 mm stairs down leave
+  the heel 9 mm above a 15 mm edge with 0.1 and 21 mm with 0.2; a longer first window keeps the
+  rear foot back while the CoM moves on, and its ankle passes -60 deg. The bump ``h`` starts at
+  ``swing_height`` and grows by 5 mm until the sole's lowest point stays at least half the
+  nominal bump above the terrain over phases 0.1-0.9. Ankle roll and pitch go sinusoidally (over
+  the travel) from lift-off to the landing footstep's (the terrain's gradient there), plus a
+  toe-down pitch ``swing_toe_pitch_deg`` (10 deg) times :func:`toe_bump` (peak at 30 % of the
+  swing, zero with zero slope at both ends): with the sole level, the rear foot rising behind the
+  hip takes its ankle past the -60 deg dorsiflexion limit on the paper's stairs and slopes. A
+  level swing is exactly the flat-ground raised cosine.
+* **Fig. 6 chart** (:meth:`WalkingController.initial_state_fk`): the step's initial swing foot and
+  CoM from forward kinematics of the commanded legs, in the support foot's F frame, rotated into T.
+
 A target the IK cannot reach stops the plan at that time (:attr:`WalkingController.ik_error`),
 it does not raise: the walk is simulated up to it and reports it.
 """
@@ -62,6 +95,62 @@ from zmpbench.trajectory import Trajectory
 SIDES = {"left": "L", "right": "R"}
 FEET = ("left", "right")
 PELVIS_MODES = ("fixed_offset", "com_feedback")
+#: Share of the feet's height difference the CoM target has risen in double support (module
+#: docstring): 0 = H above the lower foot, 1 = above the higher.
+DEFAULT_COM_RISE_FRACTION = 0.25
+#: Share of the single support (from lift-off) over which the CoM passes to the next level.
+DEFAULT_COM_BLEND_SHARE = 1.0
+#: Shares of the swing without horizontal motion after lift-off (when the sole passes over an
+#: edge up: toe clearance) and before landing (an edge down: heel clearance).
+DEFAULT_SWING_WINDOW = (0.1, 0.2)
+#: Toe-down pitch added to a non-level swing at mid-swing [deg] (module docstring).
+DEFAULT_SWING_TOE_PITCH_DEG = 10.0
+#: Swing phase at which that pitch peaks.
+DEFAULT_SWING_TOE_PEAK = 0.3
+#: Most the controller raises a swing's clearance bump above ``swing_height`` [m].
+MAX_EXTRA_SWING_M = 0.1
+#: A rise of the terrain under the sole's path by more than this between samples 2 mm apart
+#: counts as an edge [m] (a slope would need 26 deg).
+EDGE_STEP_M = 0.001
+
+
+def toe_bump(u: np.ndarray, peak: float = 0.3) -> np.ndarray:
+    """Unit bump of the swing foot's toe-down pitch: ``sin^2(pi u / (2 peak))`` up to ``u = peak``,
+    ``cos^2(pi (u - peak) / (2 (1 - peak)))`` after; 0 with zero slope at both ends, 1 at the
+    peak (C1)."""
+    uu = np.asarray(u, dtype=float)
+    rise = np.sin(0.5 * math.pi * np.clip(uu / peak, 0.0, 1.0)) ** 2
+    fall = np.cos(0.5 * math.pi * np.clip((uu - peak) / (1.0 - peak), 0.0, 1.0)) ** 2
+    return np.where(uu <= peak, rise, fall)
+
+
+def com_height_schedule(
+    plan: FootstepPlan,
+    t: np.ndarray,
+    rise_fraction: float = DEFAULT_COM_RISE_FRACTION,
+    blend_share: float = DEFAULT_COM_BLEND_SHARE,
+) -> np.ndarray:
+    """The level [m] the CoM target is ``H`` above, at times ``t`` [s] (module docstring).
+
+    Double support ``j`` (feet ``footsteps[j]`` and ``footsteps[j + 1]``):
+    ``min(z_j, z_j+1) + rise_fraction * |z_j+1 - z_j|``; single support ``j`` blends level ``j``
+    into level ``j + 1`` by the quintic ``10u^3 - 15u^4 + 6u^5`` over the first ``blend_share``
+    of the SSP (``u`` its phase there). Flat ground: the ground height everywhere.
+    """
+    beta = in_range("com_rise_fraction", rise_fraction, 0.0, 1.0, error=ParameterError)
+    share = in_range("com_blend_share", blend_share, 0.0, 1.0, low_open=True, error=ParameterError)
+    t = np.asarray(t, dtype=float)
+    z = [f.position[2] for f in plan.footsteps]
+    levels = [min(z[j], z[j + 1]) + beta * abs(z[j + 1] - z[j]) for j in range(plan.n_swings + 1)]
+    b = plan.phase_times()
+    out = np.full(t.shape, levels[0])
+    for j in range(plan.n_swings):
+        t0, t1 = float(b[2 * j + 2]), float(b[2 * j + 3])
+        u = np.clip((t - t0) / (share * (t1 - t0)), 0.0, 1.0)
+        q = u**3 * (10.0 - 15.0 * u + 6.0 * u**2)
+        m = t >= t0
+        out[m] = levels[j] + (levels[j + 1] - levels[j]) * q[m]
+    return out
 
 
 def rpy_matrices(rpy: np.ndarray) -> np.ndarray:
@@ -202,6 +291,13 @@ class WalkingController:
             re-solved by IK, the other joints keep these angles.
         plan_per_step: True: each step in its own T frame (the paper); False: the whole walk in
             T of the first support foot (equal on flat ground; cheaper for slow generators).
+        terrain: the :class:`~zmpbench.terrain.Terrain` walked on (for the swing clearance);
+            None: the plan's footsteps only.
+        com_rise_fraction: CoM height rule in double support (module docstring), in [0, 1].
+        swing_window: shares of the swing without horizontal motion after lift-off over an edge
+            up and before landing over an edge down (module docstring).
+        swing_toe_pitch_deg: toe-down pitch added to a non-level swing, ``phi sin^2(pi u)`` [deg]
+            (module docstring).
     """
 
     def __init__(
@@ -219,6 +315,12 @@ class WalkingController:
         pelvis_mode: str = "fixed_offset",
         initial_pose: Mapping[str, float] | None = None,
         plan_per_step: bool = True,
+        terrain: Any = None,
+        com_rise_fraction: float = DEFAULT_COM_RISE_FRACTION,
+        swing_window: tuple[float, float] = DEFAULT_SWING_WINDOW,
+        swing_toe_pitch_deg: float = DEFAULT_SWING_TOE_PITCH_DEG,
+        swing_toe_peak: float = DEFAULT_SWING_TOE_PEAK,
+        com_blend_share: float = DEFAULT_COM_BLEND_SHARE,
     ) -> None:
         if not isinstance(plan, FootstepPlan):
             raise ParameterError("plan", type(plan).__name__, "a FootstepPlan")
@@ -238,6 +340,27 @@ class WalkingController:
             raise ParameterError("pelvis_mode", pelvis_mode, f"one of {list(PELVIS_MODES)}")
         self.pelvis_mode = pelvis_mode
         self.plan_per_step = bool(plan_per_step)
+        self.terrain = terrain
+        self.com_rise_fraction = in_range(
+            "com_rise_fraction", com_rise_fraction, 0.0, 1.0, error=ParameterError
+        )
+        try:
+            w0, w1 = (float(w) for w in swing_window)
+        except (TypeError, ValueError):
+            raise ParameterError("swing_window", swing_window, "two shares (start, end)") from None
+        if not (w0 >= 0.0 and w1 >= 0.0 and w0 + w1 < 1.0):
+            raise ParameterError("swing_window", swing_window, "two shares >= 0 summing to < 1")
+        self.swing_window = (w0, w1)
+        self.com_blend_share = in_range(
+            "com_blend_share", com_blend_share, 0.0, 1.0, low_open=True, error=ParameterError
+        )
+        self.swing_toe_peak = in_range(
+            "swing_toe_peak", swing_toe_peak, 0.0, 1.0, low_open=True, high_open=True,
+            error=ParameterError,
+        )  # fmt: skip
+        self.swing_toe_pitch = math.radians(
+            in_range("swing_toe_pitch_deg", swing_toe_pitch_deg, 0.0, 30.0, error=ParameterError)
+        )
         self.initial_pose = dict(crouch_pose() if initial_pose is None else initial_pose)
         h0, self.com_offset, self.pelvis_tilt = walking_com_height(self.initial_pose)
         self.com_height = (
@@ -293,7 +416,9 @@ class WalkingController:
             m = (times >= start - 1e-9) & (times < end - 1e-9)
             com[m], vel[m], acc[m] = tw.com[m], tw.com_velocity[m], tw.com_acceleration[m]
             jerk[m], zmp[m] = tw.com_jerk[m], tw.zmp[m]
-            com_z[m] = frame.origin[2] + self.com_height
+        com_z[:] = self.com_height + com_height_schedule(
+            self.plan, times, self.com_rise_fraction, self.com_blend_share
+        )
         first = self.step_trajectories[0]
         self.trajectory = dataclasses.replace(
             first,
@@ -309,12 +434,108 @@ class WalkingController:
         self.com_spline = CubicSpline(times, self.com_samples, bc_type="clamped", axis=0)
 
     # -- feet ---------------------------------------------------------------------------------
+    @property
+    def swing_shapes(self) -> list[tuple[float, tuple[float, float] | None]]:
+        """Per swing: its clearance bump height [m] and its travel windows (None: the level
+        raised-cosine swing of :func:`swing.swing_positions`, bump ``swing_height``).
+
+        With a terrain, a swing whose path crosses an edge up gets ``swing_window[0]``, an edge
+        down ``swing_window[1]`` (an edge: the highest terrain under the sole rises or falls by
+        more than ``EDGE_STEP_M`` between path samples 2 mm apart); the bump starts at
+        ``swing_height`` and grows by 5 mm until the sole's lowest point stays at least half the
+        nominal bump ``swing_height * c(u)`` above the terrain for ``u`` in [0.1, 0.9]
+        (:meth:`swing_clearance`), at most by ``MAX_EXTRA_SWING_M``.
+        """
+        cached = getattr(self, "_swing_shapes", None)
+        if cached is not None:
+            return cached
+        fs = self.plan.footsteps
+        out: list[tuple[float, tuple[float, float] | None]] = []
+        self._swing_shapes = out
+        for j in range(self.plan.n_swings):
+            src, dst = fs[j], fs[j + 2]
+            z0, z1 = src.position[2], dst.position[2]
+            level = abs(z1 - z0) < 1e-9 and abs(src.pitch) + abs(src.roll) < 1e-12
+            up = down = False
+            if self.terrain is not None:
+                profile = self._profile_under_path(src, dst)
+                d = np.diff(profile)
+                up, down = bool(np.any(d > EDGE_STEP_M)), bool(np.any(d < -EDGE_STEP_M))
+                level = level and not (up or down) and float(np.nanmax(profile)) <= z0 + 1e-9
+            windows = (self.swing_window[0] if up else 0.0, self.swing_window[1] if down else 0.0)
+            out.append((self.swing_height, None if level else windows))
+            if self.terrain is None or level:
+                continue
+            h = self.swing_height
+            while h < self.swing_height + MAX_EXTRA_SWING_M - 1e-12:
+                out[j] = (h, windows)
+                u, margin = self.swing_clearance(j)
+                need = 0.5 * self.swing_height * swing.clearance(u)[0]
+                if np.all(margin >= need - 1e-12):
+                    break
+                h += 0.005
+            out[j] = (h, windows)
+        return out
+
+    def swing_clearance(self, j: int, n: int = 81) -> tuple[np.ndarray, np.ndarray]:
+        """Phases ``u`` (in [0.1, 0.9]) and the lowest sole point's height above the terrain [m]
+        at each, for swing ``j`` (sole sampled on an 11 x 3 grid, the pads' radius ignored)."""
+        u = np.linspace(0.1, 0.9, n)
+        pos, rot = self._swing_pose(j, u)
+        shape = self.plan.foot_shape
+        gx, gy = np.meshgrid(
+            np.linspace(-shape.length / 2, shape.length / 2, 11),
+            np.linspace(-shape.width / 2, shape.width / 2, 3),
+        )
+        local = np.column_stack([gx.ravel(), gy.ravel(), np.zeros(gx.size)])
+        pts = pos[:, None, :] + np.einsum("nij,mj->nmi", rot, local)
+        ground = self.terrain.height(pts[..., 0], pts[..., 1])
+        return u, np.nanmin(pts[..., 2] - ground, axis=1)
+
+    def _swing_pose(self, j: int, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """World sole-centre positions (n, 3) and rotations (n, 3, 3) of swing ``j`` at phases
+        ``u``, computed in the step's T frame (module docstring)."""
+        fs = self.plan.footsteps
+        src, dst = fs[j], fs[j + 2]
+        frame = self.segment_frames()[j][2]
+        p0 = frame.from_world(np.asarray(src.position))
+        p1 = frame.from_world(np.asarray(dst.position))
+        a0 = np.array(matrix_rpy(frame.rotation_from_world(_rpy(src))))
+        a1 = np.array(matrix_rpy(frame.rotation_from_world(_rpy(dst))))
+        a1[2] = a0[2] + math.remainder(a1[2] - a0[2], 2 * math.pi)
+        h, window = self.swing_shapes[j]
+        if window is None:
+            path = swing.swing_positions(p0, p1, h, u)
+            ang = swing.swing_angles(a0, a1, u)
+        else:
+            path = swing.terrain_swing_positions(p0, p1, h, u, window)
+            v = np.clip((np.asarray(u) - window[0]) / (1.0 - window[0] - window[1]), 0.0, 1.0)
+            ang = swing.swing_angles(a0, a1, v)
+            ang[:, 1] += self.swing_toe_pitch * toe_bump(u, self.swing_toe_peak)
+        return frame.to_world(path), frame.rotation @ rpy_matrices(ang)
+
+    def _profile_under_path(self, src, dst) -> np.ndarray:
+        """Highest terrain point [m] under the sole at each sample (2 mm apart) of the straight
+        horizontal path from ``src`` to ``dst``."""
+        shape = self.plan.foot_shape
+        hl, hw = shape.length / 2.0, shape.width / 2.0
+        a, b = np.asarray(src.position[:2]), np.asarray(dst.position[:2])
+        n = max(2, int(np.linalg.norm(b - a) / 0.002) + 1)
+        s = np.linspace(0.0, 1.0, n)
+        yaw = src.yaw + (dst.yaw - src.yaw) * s
+        gx, gy = np.meshgrid(np.linspace(-hl, hl, 50), np.linspace(-hw, hw, 5))
+        gx, gy = gx.ravel(), gy.ravel()
+        cx = a[0] + (b[0] - a[0]) * s
+        cy = a[1] + (b[1] - a[1]) * s
+        px = cx[:, None] + np.cos(yaw)[:, None] * gx - np.sin(yaw)[:, None] * gy
+        py = cy[:, None] + np.sin(yaw)[:, None] * gx + np.cos(yaw)[:, None] * gy
+        return np.nanmax(self.terrain.height(px, py), axis=1)
+
     def feet_poses(self, t: np.ndarray) -> dict[str, tuple[np.ndarray, np.ndarray]]:
         """Sole-centre positions (n, 3) [m] and rotations (n, 3, 3) of each foot at times ``t``."""
         t = np.asarray(t, dtype=float)
         fs = self.plan.footsteps
         b = self.phase_times
-        segs = self.segment_frames()
         out: dict[str, tuple[np.ndarray, np.ndarray]] = {}
         for foot in FEET:
             first = next(i for i in (0, 1) if fs[i].foot == foot)
@@ -325,9 +546,7 @@ class WalkingController:
                 dst = fs[j + 2]
                 if dst.foot != foot:
                     continue
-                src = fs[j]
                 t_lift, t_land = float(b[2 * j + 2]), float(b[2 * j + 3])
-                frame = segs[j][2]
                 after = t >= t_land
                 pos[after] = dst.position
                 rot[after] = rpy_matrices(np.array([[dst.roll, dst.pitch, dst.yaw]]))[0]
@@ -335,13 +554,7 @@ class WalkingController:
                 if not np.any(during):
                     continue
                 u = (t[during] - t_lift) / (t_land - t_lift)
-                p0 = frame.from_world(np.asarray(src.position))
-                p1 = frame.from_world(np.asarray(dst.position))
-                a0 = np.array(matrix_rpy(frame.rotation_from_world(_rpy(src))))
-                a1 = np.array(matrix_rpy(frame.rotation_from_world(_rpy(dst))))
-                a1[2] = a0[2] + math.remainder(a1[2] - a0[2], 2 * math.pi)
-                pos[during] = frame.to_world(swing.swing_positions(p0, p1, self.swing_height, u))
-                rot[during] = frame.rotation @ rpy_matrices(swing.swing_angles(a0, a1, u))
+                pos[during], rot[during] = self._swing_pose(j, u)
             out[foot] = (pos, rot)
         return out
 
@@ -421,6 +634,73 @@ class WalkingController:
         #: Last time [s] the joint targets are defined.
         self.end_time = float(self.knot_times[-1]) if n_knots else 0.0
 
+    # -- the terrain's effects ------------------------------------------------------------------
+    def vertical_zmp_error(self, t: np.ndarray, gravity: float | None = None) -> np.ndarray:
+        """ZMP shift [m] (n, 2) that the CoM's vertical motion causes, at times ``t`` [s].
+
+        The generator plans with the LIPM, ``p = x - H x'' / g`` in T's horizontal plane. With the
+        CoM target's vertical motion (:func:`com_height_schedule`), the point-mass ZMP in the same
+        plane is ``p_full = x - (z - z_T) x'' / (z'' + g)``, ``z_T`` the height of the segment's
+        T origin (the support foot). Returns ``p_full - p`` (world xy), from the CoM spline's
+        derivatives. Zero on flat ground.
+        """
+        g = self.model.gravity if gravity is None else positive("gravity", gravity)
+        t = np.asarray(t, dtype=float)
+        tt = np.clip(t, 0.0, float(self.reference.times[-1]))
+        c, a = self.com_spline(tt), self.com_spline(tt, 2)
+        z_t = np.zeros(t.size)
+        for start, end, frame in self.segment_frames():
+            z_t[(tt >= start - 1e-9) & (tt < end - 1e-9)] = frame.origin[2]
+        lipm = -self.com_height * a[:, :2] / g
+        full = -((c[:, 2] - z_t) / (a[:, 2] + g))[:, None] * a[:, :2]
+        return full - lipm
+
+    def initial_state_fk(self, j: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Fig. 6 chart: swing j's initial swing-foot pose and CoM by forward kinematics in F,
+        rotated into T.
+
+        At swing ``j``'s lift-off the commanded leg angles give, by :func:`kinematics.leg_fk`,
+        both sole frames relative to the pelvis; the swing sole centre and the whole-body CoM
+        (:func:`kinematics.whole_body_com`) are expressed in the support foot's frame F (the
+        commanded sole pose, tilted with the terrain) and rotated into T (gravity-aligned,
+        same origin). Returns ``(swing_position_T (3,), swing_rotation_T (3, 3), com_T (3,))``
+        [m]. The plan's own footstep in T is what the swing trajectory starts from; the two agree
+        to the IK's precision (tested).
+        """
+        from zmpbench.frames import foot_frame
+
+        n = self.plan.n_swings
+        if not 0 <= j < n:
+            raise ParameterError("j", j, f"a swing index in [0, {n - 1}]")
+        fs = self.plan.footsteps
+        support, moving = fs[j + 1], fs[j + 2]
+        t_lift = float(self.phase_times[2 * j + 2])
+        k = int(round(t_lift / self.ik_dt))
+        if k >= len(self.knot_q):
+            raise ParameterError(
+                "j", j, "a swing whose lift-off the plan reaches (IK failed before)"
+            )
+        q = self.knot_q[k]
+        legs = {"right": q[:6], "left": q[6:]}
+        ahead = np.eye(4)
+        ahead[0, 3] = SOLE_CENTRE_AHEAD_M
+
+        def sole_centre(foot: str) -> np.ndarray:
+            return kin.leg_fk(SIDES[foot], legs[foot]) @ ahead
+
+        s_sup = sole_centre(support.foot)
+        s_sw = sole_centre(moving.foot)
+        f_frame = foot_frame(support)
+        frame_t = self.segment_frames()[j][2]
+        in_f = np.linalg.inv(s_sup) @ s_sw  # swing sole in F
+        t_from_f = frame_t.inverse().compose(f_frame).matrix  # F -> T
+        swing_t = t_from_f @ in_f
+        pose = dict(self.initial_pose)
+        pose.update(dict(zip(self.leg_joint_names, q, strict=True)))
+        com_pelvis = np.append(kin.whole_body_com(pose), 1.0)
+        com_t = t_from_f @ (np.linalg.inv(s_sup) @ com_pelvis)
+        return swing_t[:3, 3], swing_t[:3, :3], com_t[:3]
+
     # -- what the simulation reads ------------------------------------------------------------
     @property
     def leg_joint_names(self) -> tuple[str, ...]:
@@ -453,8 +733,10 @@ def _rpy(f) -> np.ndarray:
 
 
 __all__ = [
+    "DEFAULT_COM_RISE_FRACTION",
     "IKFailure",
     "WalkingController",
+    "com_height_schedule",
     "reference_in_frame",
     "rpy_matrices",
     "trajectory_to_world",

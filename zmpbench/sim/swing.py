@@ -12,7 +12,15 @@ duration ``D``. With the phase ``u = (t - t_liftoff) / D`` in [0, 1] and the rai
   from the lift-off orientation to the landing orientation (the terrain's gradient at the landing
   site).
 
-Every term has zero velocity at ``u = 0`` and ``u = 1``, so the foot leaves and lands at rest. The
+Every term has zero velocity at ``u = 0`` and ``u = 1``, so the foot leaves and lands at rest.
+
+On uneven terrain (:func:`terrain_swing_positions`) the travel from lift-off to landing (all three
+coordinates) follows the raised cosine over ``[w0, 1 - w1]`` of the swing only (the *travel
+windows*), while the clearance bump spans the whole swing: the foot can rise before it moves
+forward (toe clearance over a riser ahead, stairs up) and come down almost vertically onto the
+landing site (heel clearance over the edge behind it, stairs down). The caller chooses the bump
+height (the controller raises it until the sole clears the terrain, see
+:mod:`zmpbench.sim.controller`). Without windows it is exactly :func:`swing_positions`. The
 positions are those of the frame the caller chose (the trajectory frame T of the step, see
 :mod:`zmpbench.frames`); all arrays are vectorised over ``u``.
 """
@@ -58,6 +66,39 @@ def swing_positions(
     p0, p1 = _vec3("start", start), _vec3("end", end)
     s, _ = raised_cosine(u)
     c, _ = clearance(u)
+    out = p0 + np.outer(s, p1 - p0)
+    out[:, 2] += h * c
+    return out
+
+
+def terrain_swing_positions(
+    start: np.ndarray,
+    end: np.ndarray,
+    height: float,
+    u: np.ndarray | float,
+    window: tuple[float, float] = (0.0, 0.0),
+) -> np.ndarray:
+    """Foot positions (n, 3) [m] over uneven terrain (module docstring).
+
+    ``p(u) = p0 + (p1 - p0) s(v) + height c(u) e_z`` with ``v = (u - w0) / (1 - w0 - w1)``
+    clipped to [0, 1]: the travel (horizontal and vertical) is confined to ``[w0, 1 - w1]``, the
+    clearance bump is not.
+
+    Args:
+        start, end: lift-off and landing positions (3,) [m].
+        height: the clearance bump's peak [m], >= 0.
+        u: swing phases in [0, 1].
+        window: shares of the swing without travel after lift-off and before landing, each >= 0,
+            summing to < 1.
+    """
+    h = non_negative("swing_height", height)
+    p0, p1 = _vec3("start", start), _vec3("end", end)
+    uu = _phase(u)
+    w0, w1 = (float(w) for w in window)
+    if not (w0 >= 0.0 and w1 >= 0.0 and w0 + w1 < 1.0):
+        raise ValidationError("window", window, "two shares >= 0 summing to < 1")
+    s, _ = raised_cosine(np.clip((uu - w0) / (1.0 - w0 - w1), 0.0, 1.0))
+    c, _ = clearance(uu)
     out = p0 + np.outer(s, p1 - p0)
     out[:, 2] += h * c
     return out

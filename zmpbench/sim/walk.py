@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -115,6 +115,9 @@ class WalkResult:
         wall_time_s: wall time of the whole call (planning, IK, physics, measurements) [s].
         timings: wall time of each part [s] (``generation``, ``ik``, ``simulation``).
         seed: the seed. settings: the remaining settings, for the record.
+        terrain: the terrain walked on (None: the flat plane).
+        vertical_zmp_error: per recorded sample, the ZMP shift the planned CoM's vertical motion
+            causes (:meth:`WalkingController.vertical_zmp_error`) [m], (n, 2).
     """
 
     times: np.ndarray
@@ -147,6 +150,8 @@ class WalkResult:
     timings: Mapping[str, float] = field(default_factory=dict)
     seed: int = 0
     settings: Mapping[str, Any] = field(default_factory=dict)
+    terrain: Any = None
+    vertical_zmp_error: np.ndarray | None = None
 
     def __len__(self) -> int:
         return int(self.times.size)
@@ -168,6 +173,7 @@ class _Probe:
     def __init__(self, world: HoapWorld) -> None:
         c = world.client
         self.c, self.robot, self.plane = c, world.robot, world.plane
+        self.grounds = tuple(getattr(world, "ground_bodies", (world.plane,)))
         li = world.link_index
         self.pads = [li[f"{_SIDE[f]}LEG_FSR_{s}"] for f in FEET for s in SENSOR_NAMES]
         self.soles = [li[f"{_SIDE[f]}LEGEE"] for f in FEET]
@@ -190,12 +196,13 @@ class _Probe:
         c, robot = self.c, self.robot
         forces = np.zeros(8)
         illegal = None
-        for pt in c.getContactPoints(bodyA=robot, bodyB=self.plane):
-            slot = self.pad_slot.get(pt[3])
-            if slot is not None:
-                forces[slot] += pt[9]
-            elif pt[3] not in self.allowed and illegal is None:
-                illegal = self.names.get(pt[3], str(pt[3]))
+        for ground in self.grounds:
+            for pt in c.getContactPoints(bodyA=robot, bodyB=ground):
+                slot = self.pad_slot.get(pt[3])
+                if slot is not None:
+                    forces[slot] += pt[9]
+                elif pt[3] not in self.allowed and illegal is None:
+                    illegal = self.names.get(pt[3], str(pt[3]))
         states = c.getLinkStates(robot, self.state_links, computeForwardKinematics=True)
         pos = np.array([s[0] for s in states])
         frames = np.array([s[4] for s in states])
@@ -237,6 +244,11 @@ def simulate_walk(
     sensor_noise_n: float = 0.0,
     settle_time: float = 0.0,
     max_time: float | None = None,
+    terrain: Any = None,
+    com_rise_fraction: float | None = None,
+    swing_window: tuple[float, float] | None = None,
+    initial_pose: Mapping[str, float] | None = None,
+    on_step: Callable[[float, HoapWorld], None] | None = None,
 ) -> WalkResult:
     """Walk ``plan`` with the CoM of generator ``generator_name`` on the PyBullet HOAP-2.
 
@@ -262,6 +274,14 @@ def simulate_walk(
         sensor_noise_n: standard deviation of Gaussian noise on each pad force [N] (0: none).
         settle_time: standing time simulated before the plan starts [s] (not recorded).
         max_time: stop after this simulated time [s] (default: the plan's end).
+        terrain: a :class:`zmpbench.terrain.Terrain` (from ``zmpbench.terrain.get_terrain``) built
+            in the world instead of the plane; the plan's footsteps should lie on it
+            (:func:`zmpbench.terrain.footsteps.terrain_plan`). None: flat ground.
+        com_rise_fraction, swing_window: the controller's terrain settings (defaults of
+            :class:`WalkingController`).
+        initial_pose: the standing pose (default :func:`~zmpbench.sim.controller.crouch_pose`).
+        on_step: called as ``on_step(t, world)`` after every physics step (e.g. to render
+            snapshots); it must not change the world.
     """
     t_start = time.perf_counter()
     fall = fall or FallCriteria()
@@ -279,6 +299,10 @@ def simulate_walk(
         ik_dt=ik_dt,
         pelvis_mode=pelvis_mode,
         plan_per_step=plan_per_step,
+        terrain=terrain,
+        initial_pose=initial_pose,
+        **({} if com_rise_fraction is None else {"com_rise_fraction": com_rise_fraction}),
+        **({} if swing_window is None else {"swing_window": swing_window}),
     )
     dt = ctrl.physics_dt
     gain = (
@@ -307,16 +331,22 @@ def simulate_walk(
         position_gain=gain,
         lateral_friction=lateral_friction,
         solver_iterations=solver_iterations,
+        terrain=terrain,
     ) as world:
-        world.reset_pose(ctrl.initial_joint_angles(), base_pose=ctrl.initial_base())
+        z0_ground = float(np.mean([f.position[2] for f in ctrl.plan.footsteps[:2]]))
+        world.reset_pose(
+            ctrl.initial_joint_angles(), base_pose=ctrl.initial_base(), ground_height=z0_ground
+        )
         if settle_time > 0:
             world.step(int(round(non_negative("settle_time", settle_time) / dt)))
         probe = _Probe(world)
         c, robot = world.client, world.robot
         legs = [world.joint_index[j] for j in ctrl.leg_joint_names]
         max_tau, max_vel, kd = world.max_torque, world.max_velocity, world.velocity_gain
-        z0 = c.getBasePositionAndOrientation(robot)[0][2]
+        z0 = c.getBasePositionAndOrientation(robot)[0][2] - z0_ground
+        # the pelvis height is measured above the ground under it (terrain) or above z = 0
         z_min = fall.min_height_ratio * z0
+        ground_z = 0.0
         cos_tilt = math.cos(math.radians(fall.max_tilt_deg))
         push_list = list(pushes)
         control = c.setJointMotorControl2
@@ -333,6 +363,8 @@ def simulate_walk(
                     at = c.getBasePositionAndOrientation(robot)[0]
                     c.applyExternalForce(robot, -1, push.force, at, p.WORLD_FRAME)
             c.stepSimulation()
+            if on_step is not None:
+                on_step(float(t_k), world)
             forces, pad_pos, sole_pos, com_k, base_pos, base_orn, js, illegal = probe.read()
             if noise > 0.0:
                 forces = np.where(
@@ -351,8 +383,13 @@ def simulate_walk(
             x, y, _, _ = base_orn
             up = 1.0 - 2.0 * (x * x + y * y)
             why = None
-            if base_pos[2] < z_min:
-                why = f"pelvis height {base_pos[2]:.3f} m < {z_min:.3f} m"
+            if terrain is not None and k % 10 == 0:
+                gz = float(terrain.height(base_pos[0], base_pos[1]))
+                ground_z = gz if math.isfinite(gz) else ground_z
+            if base_pos[2] - ground_z < z_min:
+                why = (
+                    f"pelvis height {base_pos[2] - ground_z:.3f} m above the ground < {z_min:.3f} m"
+                )
             elif up < cos_tilt:
                 why = f"pelvis tilt {math.degrees(math.acos(max(-1.0, up))):.1f} deg > {fall.max_tilt_deg:g} deg"
             elif illegal is not None and fall.foot_contacts_only:
@@ -409,6 +446,8 @@ def simulate_walk(
         wall_time_s=time.perf_counter() - t_start,
         timings={"generation": ctrl.generation_time, "ik": ctrl.ik_time, "simulation": t_sim},
         seed=int(seed),
+        terrain=terrain,
+        vertical_zmp_error=_frozen(ctrl.vertical_zmp_error(times_r)),
         settings={
             "reference_shape": ctrl.reference.shape,
             "pelvis_mode": ctrl.pelvis_mode,
@@ -420,8 +459,15 @@ def simulate_walk(
             "pushes": tuple(pushes),
             "sensor_noise_n": noise,
             "settle_time": settle_time,
+            "com_rise_fraction": ctrl.com_rise_fraction,
+            "swing_window": ctrl.swing_window,
         },
     )
+
+
+def _frozen(a: np.ndarray) -> np.ndarray:
+    a.setflags(write=False)
+    return a
 
 
 #: The paper's walk (Sec. IV): step length [m], step duration [s], generator period [s].

@@ -108,6 +108,8 @@ class HoapWorld:
         lateral_friction: Coulomb friction coefficient of the ground and the sensor pads.
         solver_iterations: PyBullet constraint-solver iterations.
         urdf_path: URDF to load (default: the shipped model).
+        terrain: a :class:`zmpbench.terrain.Terrain` to build instead of the flat plane (its
+            :meth:`~zmpbench.terrain.Terrain.build`); ``None``: the plane at z = 0.
 
     Use as a context manager (``with HoapWorld() as w: ...``) or call :meth:`close`.
     """
@@ -124,6 +126,7 @@ class HoapWorld:
         pad_stiffness: float | None = None,
         pad_damping: float | None = None,
         urdf_path: str | Path | None = None,
+        terrain: object | None = None,
     ) -> None:
         if timestep <= 0:
             raise ValueError(f"timestep must be > 0 s, got {timestep}")
@@ -144,9 +147,16 @@ class HoapWorld:
             deterministicOverlappingPairs=1,
         )
         c.setGravity(0.0, 0.0, -GRAVITY_M_S2)
-        plane_shape = c.createCollisionShape(p.GEOM_PLANE)
-        self.plane: int = c.createMultiBody(baseMass=0.0, baseCollisionShapeIndex=plane_shape)
-        c.changeDynamics(self.plane, -1, lateralFriction=lateral_friction, restitution=0.0)
+        if terrain is None:
+            plane_shape = c.createCollisionShape(p.GEOM_PLANE)
+            self.plane: int = c.createMultiBody(baseMass=0.0, baseCollisionShapeIndex=plane_shape)
+            c.changeDynamics(self.plane, -1, lateralFriction=lateral_friction, restitution=0.0)
+            #: Static bodies the robot stands on (the plane, or the terrain's bodies).
+            self.ground_bodies: tuple[int, ...] = (self.plane,)
+        else:
+            self.ground_bodies = tuple(terrain.build(c, lateral_friction=lateral_friction))
+            self.plane = self.ground_bodies[0]
+        self.terrain = terrain
         path = Path(urdf_path) if urdf_path is not None else URDF_PATH
         self.robot: int = c.loadURDF(
             str(path), basePosition=(0.0, 0.0, 0.3), flags=p.URDF_USE_INERTIA_FROM_FILE
@@ -303,13 +313,15 @@ class HoapWorld:
         self,
         joint_angles: Mapping[str, float],
         base_pose: tuple[float, float, float] = (0.0, 0.0, 0.0),
+        ground_height: float = 0.0,
     ) -> np.ndarray:
         """Place the robot standing still with the soles on the ground; return the ROOT pose (4x4).
 
         Sets every joint to ``joint_angles`` (rad; joints not given are set to 0) and makes them the
         motor targets. The pelvis is tilted so that the mean sole normal is vertical, turned by the
         yaw ``base_pose[2]`` (rad) and put at ``base_pose[:2]`` (m), at the height where the lowest
-        point of a sensor pad touches z = 0. Velocities are zeroed and the clock restarts at 0.
+        point of a sensor pad touches z = ``ground_height`` [m] (default 0). Velocities are zeroed
+        and the clock restarts at 0.
         """
         unknown = set(joint_angles) - set(JOINT_NAMES)
         if unknown:
@@ -325,7 +337,7 @@ class HoapWorld:
         frames = link_poses(q, base)
         centre = np.array([0.0, 0.0, PAD_RADIUS_M, 1.0])
         zmin = min(float((f @ centre)[2]) - PAD_RADIUS_M for k, f in frames.items() if "_FSR_" in k)
-        base[2, 3] -= zmin
+        base[2, 3] += float(ground_height) - zmin
         c = self.client
         for n in JOINT_NAMES:
             c.resetJointState(self.robot, self.joint_index[n], q[n], 0.0)

@@ -1,0 +1,57 @@
+"""One short walk per terrain with the convolution sum on the PyBullet HOAP-2 (slow).
+
+Each walk is cut short (a short feature close to the start, the walk ending past it) to stay
+near 10-20 s of wall time. The paper's terrains that this model walks must be walked without a
+fall or an IK stop, with the measured ZMP inside the support sole while the swing foot is
+unloaded; the two it cannot (30 mm / 125 mm upstairs, 15 deg upslope: IK limits, see
+docs/terrain.md) must stop on the stated limit, not fall.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from zmpbench.terrain import get_terrain
+from zmpbench.terrain.walks import terrain_summary, terrain_walk
+
+pytestmark = pytest.mark.slow
+
+WALKABLE = [
+    ("flat", {}, 4),
+    ("slope_up", {"angle_deg": 10.0, "start": 0.15, "length": 0.3}, None),
+    ("slope_down", {"angle_deg": 15.0, "start": 0.15, "length": 0.3}, None),
+    ("stairs_down", {"n_steps": 3, "start": 0.15}, None),
+    ("rough", {"max_height": 0.005, "n_tiles": 3, "start": 0.15}, None),
+]
+
+
+@pytest.mark.parametrize(("name", "params", "n"), WALKABLE, ids=[w[0] for w in WALKABLE])
+def test_short_walk_completes(name, params, n):
+    """The walk completes, the pelvis stays up, the ZMP stays in the sole with the swing foot
+    unloaded, and the CoM climbs or descends with the terrain (within 15 mm at the end)."""
+    t = get_terrain(name, **params)
+    res = terrain_walk(t, "convolution_sum", n_steps=n)
+    s = terrain_summary(res)
+    assert res.completed and not res.fell, s["fall_reason"]
+    assert s["zmp_inside_fraction_contact_ss"] == 1.0
+    assert s["zmp_inside_fraction"] > 0.98
+    last = res.plan.footsteps[-1].position
+    assert res.com[-1, 2] - last[2] == pytest.approx(res.com[0, 2], abs=0.015)
+    assert s["zmp_vertical_error_max_m"] < 0.01
+
+
+@pytest.mark.parametrize(
+    ("name", "params", "limit"),
+    [
+        ("stairs_up", {"n_steps": 2, "start": 0.15}, "reach"),
+        ("slope_up", {"angle_deg": 15.0, "start": 0.15, "length": 0.4}, "ankle_pitch"),
+    ],
+)
+def test_out_of_reach_terrains_stop_on_the_limit(name, params, limit):
+    """Upstairs 30/125 mm and the 15 deg upslope stop on an IK limit of the legs (reported, no
+    fall), before the walk's end."""
+    res = terrain_walk(get_terrain(name, **params), "convolution_sum", n_steps=5)
+    assert not res.fell and not res.completed
+    assert res.fall_reason.startswith("ik:") and limit in res.fall_reason
+    assert np.all(np.isfinite(res.com))

@@ -1,0 +1,309 @@
+"""One terrain description with two faces: the planner's surface queries and PyBullet's geometry.
+
+A :class:`Terrain` is piecewise planar. Its single source of truth is a tuple of
+:class:`Block` s (oriented boxes) and an optional infinite horizontal ground plane. The walking
+surface is, at every (x, y), the highest *top face* (the box's +z face) over that point, or the
+ground plane where no top face is higher:
+
+* the planner asks :meth:`Terrain.height` and :meth:`Terrain.normal` (vectorised, metres, world
+  frame; the normal is the unit upward normal of the face that wins);
+* the simulation asks :meth:`Terrain.build`, which makes PyBullet collision geometry (one static
+  compound body of the same boxes, plus a ``GEOM_PLANE`` body for the ground) from the very same
+  blocks.
+
+The two faces agree wherever only top faces are exposed from above. The named terrains
+(:mod:`zmpbench.terrain.named`) are built so that this holds: stair risers are vertical (no area
+seen from above), a tilted slope block's end faces are buried under its neighbours. Tests cast
+rays (``rayTestBatch``) onto the built geometry at random seeded points of every terrain and compare.
+
+Conventions: metres and radians, world frame W (x forward, y left, z up). A block's orientation is
+``Rz(yaw) Ry(pitch) Rx(roll)`` (as :func:`zmpbench.frames.rpy_matrix`), so a slope rising along +x
+has a *negative* pitch.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import pybullet as p
+
+from zmpbench.checks import finite_vector, positive
+from zmpbench.errors import ParameterError, ZmpBenchError
+from zmpbench.frames import rpy_matrix
+
+
+class TerrainError(ParameterError):
+    """A terrain parameter is out of range (negative height, unreachable slope, short tread...)."""
+
+
+class UnknownTerrainError(ZmpBenchError, KeyError):
+    """No terrain is registered under the requested name.
+
+    Attributes:
+        name: the requested name.
+        known: the registered names.
+    """
+
+    def __init__(self, name: str, known: Sequence[str]) -> None:
+        self.name = name
+        self.known = list(known)
+        super().__init__(f"unknown terrain {name!r}; known terrains: {', '.join(self.known)}")
+
+    def __str__(self) -> str:  # KeyError would quote the whole message
+        return str(self.args[0])
+
+
+#: Default colours (RGBA) of the rendered geometry.
+GROUND_RGBA = (0.78, 0.80, 0.82, 1.0)
+BLOCK_RGBA = (0.55, 0.62, 0.72, 1.0)
+
+
+@dataclass(frozen=True)
+class Block:
+    """An oriented box whose top face (its +z face) is part of the walking surface.
+
+    Attributes:
+        center: box centre in the world (x, y, z) [m].
+        half_extents: half sizes along the box's own x, y, z axes [m], each > 0.
+        roll, pitch, yaw: orientation ``Rz(yaw) Ry(pitch) Rx(roll)`` [rad]; ``|roll|, |pitch|``
+            < pi/2 so the top face faces up.
+        rgba: colour for rendering.
+    """
+
+    center: tuple[float, float, float]
+    half_extents: tuple[float, float, float]
+    roll: float = 0.0
+    pitch: float = 0.0
+    yaw: float = 0.0
+    rgba: tuple[float, float, float, float] = BLOCK_RGBA
+
+    def __post_init__(self) -> None:
+        object.__setattr__(
+            self, "center", finite_vector("block.center", self.center, 3, TerrainError)
+        )
+        he = finite_vector("block.half_extents", self.half_extents, 3, TerrainError)
+        for i, v in enumerate(he):
+            positive(f"block.half_extents[{i}]", v, TerrainError)
+        object.__setattr__(self, "half_extents", he)
+        for name in ("roll", "pitch"):
+            a = float(getattr(self, name))
+            if not abs(a) < math.pi / 2 - 1e-6:
+                raise TerrainError(
+                    f"block.{name}", a, "|angle| < pi/2 rad", "the top face must face up"
+                )
+            object.__setattr__(self, name, a)
+        object.__setattr__(self, "yaw", float(self.yaw))
+
+    @property
+    def rotation(self) -> np.ndarray:
+        """The box's axes in the world, 3x3."""
+        return rpy_matrix(self.roll, self.pitch, self.yaw)
+
+    @property
+    def top_normal(self) -> np.ndarray:
+        """Unit upward normal of the top face, (3,)."""
+        return self.rotation[:, 2].copy()
+
+    def top_face(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Top-face height over world points (x, y) (arrays of one shape) [m].
+
+        Returns ``(z, inside, edge)``: the height of the top face's plane over each point, whether
+        the point's vertical line meets the face itself, and the distance from the point to the
+        face's boundary measured in the face [m] (negative outside).
+        """
+        r = self.rotation
+        c = np.asarray(self.center)
+        hx, hy, hz = self.half_extents
+        top = c + r[:, 2] * hz
+        a = r[:2, :2]
+        d = np.stack([np.asarray(x, float) - top[0], np.asarray(y, float) - top[1]], axis=-1)
+        uv = np.linalg.solve(a, d.reshape(-1, 2).T).T.reshape(d.shape)
+        u, v = uv[..., 0], uv[..., 1]
+        z = top[2] + r[2, 0] * u + r[2, 1] * v
+        edge = np.minimum(hx - np.abs(u), hy - np.abs(v))
+        return z, edge >= 0.0, edge
+
+
+@dataclass(frozen=True)
+class Terrain:
+    """A piecewise-planar terrain: blocks and an optional ground plane (module docstring).
+
+    Attributes:
+        name: the registered name (``"stairs_up"``...).
+        blocks: the boxes whose top faces form the surface.
+        ground_height: height of an infinite horizontal ground plane [m]; ``None``: no plane
+            (points outside every block then have no surface).
+        params: the parameters the terrain was made with (for the record and the JSON).
+        treads: x intervals ``(start, end)`` [m] along the walking line where a footstep must lie
+            entirely inside one interval and be centred on it (stairs, stepping tiles); empty for
+            continuous terrains.
+        walk_end: x [m] a walk across the terrain should reach (past its last feature).
+        ground_rgba: colour of the ground plane when rendered.
+    """
+
+    name: str
+    blocks: tuple[Block, ...] = ()
+    ground_height: float | None = 0.0
+    params: Mapping[str, Any] = field(default_factory=dict)
+    treads: tuple[tuple[float, float], ...] = ()
+    walk_end: float = 1.0
+    ground_rgba: tuple[float, float, float, float] = GROUND_RGBA
+
+    def __post_init__(self) -> None:
+        blocks = tuple(self.blocks)
+        for i, b in enumerate(blocks):
+            if not isinstance(b, Block):
+                raise TerrainError(f"blocks[{i}]", type(b).__name__, "a Block")
+        object.__setattr__(self, "blocks", blocks)
+        if self.ground_height is None and not blocks:
+            raise TerrainError("ground_height", None, "a height [m] when there are no blocks")
+        if self.ground_height is not None:
+            object.__setattr__(self, "ground_height", float(self.ground_height))
+        object.__setattr__(self, "params", dict(self.params))
+        object.__setattr__(self, "treads", tuple((float(a), float(b)) for a, b in self.treads))
+        object.__setattr__(self, "walk_end", float(self.walk_end))
+
+    # -- the planner's face ------------------------------------------------------------------
+    def surface(
+        self, x: np.ndarray | float, y: np.ndarray | float
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Height [m], unit upward normal (..., 3) and the index of the winning face.
+
+        The index is the block's position in :attr:`blocks`, or -1 for the ground plane. Where no
+        face exists (no ground plane, outside every block) the height is NaN, the normal NaN and
+        the index -2.
+        """
+        xa, ya = np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float))
+        best = np.full(xa.shape, -np.inf)
+        idx = np.full(xa.shape, -2, dtype=int)
+        if self.ground_height is not None:
+            best[...] = self.ground_height
+            idx[...] = -1
+        for i, b in enumerate(self.blocks):
+            z, inside, _ = b.top_face(xa, ya)
+            win = inside & (z > best + 1e-12)
+            best = np.where(win, z, best)
+            idx = np.where(win, i, idx)
+        normals = np.full(xa.shape + (3,), np.nan)
+        normals[idx == -1] = (0.0, 0.0, 1.0)
+        for i, b in enumerate(self.blocks):
+            normals[idx == i] = b.top_normal
+        best = np.where(idx == -2, np.nan, best)
+        return best, normals, idx
+
+    def height(self, x: np.ndarray | float, y: np.ndarray | float) -> np.ndarray | float:
+        """Surface height at world (x, y) [m] (NaN where there is no surface)."""
+        z = self.surface(x, y)[0]
+        return float(z) if z.ndim == 0 else z
+
+    def normal(self, x: np.ndarray | float, y: np.ndarray | float) -> np.ndarray:
+        """Unit upward surface normal at world (x, y), shape (..., 3)."""
+        return self.surface(x, y)[1]
+
+    def gradient_angles(self, x: float, y: float, yaw: float = 0.0) -> tuple[float, float]:
+        """(roll, pitch) [rad] of a foot with heading ``yaw`` lying flat on the surface at (x, y).
+
+        The foot's orientation is ``Rz(yaw) Ry(pitch) Rx(roll)`` with its z axis the surface
+        normal (:mod:`zmpbench.frames`). In the foot's heading frame the normal is
+        ``n' = Rz(-yaw) n``; then ``pitch = atan2(n'_x, n'_z)`` and
+        ``roll = -asin(n'_y)``, exactly ``Ry(pitch) Rx(roll) e_z = n'``.
+        """
+        n = self.normal(x, y)
+        if not np.all(np.isfinite(n)):
+            raise TerrainError("(x, y)", (x, y), "a point over the terrain's surface")
+        c, s = math.cos(yaw), math.sin(yaw)
+        nx, ny, nz = c * n[0] + s * n[1], -s * n[0] + c * n[1], n[2]
+        return -math.asin(max(-1.0, min(1.0, ny))), math.atan2(nx, nz)
+
+    def edge_distance(self, x: np.ndarray | float, y: np.ndarray | float) -> np.ndarray:
+        """Distance from (x, y) to the boundary of the winning top face [m] (inf on the ground).
+
+        Used to keep footsteps and test points away from edges and creases.
+        """
+        xa, ya = np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float))
+        _, _, idx = self.surface(xa, ya)
+        out = np.full(xa.shape, np.inf)
+        for i, b in enumerate(self.blocks):
+            _, _, e = b.top_face(xa, ya)
+            out = np.where(idx == i, e, out)
+            # a block top just outside the point also bounds the ground/other faces
+            near = (idx != i) & (np.abs(e) < out)
+            out = np.where(near, np.abs(e), out)
+        return out
+
+    @property
+    def x_extent(self) -> tuple[float, float]:
+        """The blocks' extent along x [m] (the part of the terrain that is not plain ground)."""
+        if not self.blocks:
+            return (0.0, 0.0)
+        lo, hi = math.inf, -math.inf
+        for b in self.blocks:
+            corners = np.array(
+                [[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], float
+            ) * np.asarray(b.half_extents)
+            xs = (corners @ b.rotation.T)[:, 0] + b.center[0]
+            lo, hi = min(lo, xs.min()), max(hi, xs.max())
+        return (float(lo), float(hi))
+
+    # -- the simulation's face ---------------------------------------------------------------
+    def build(
+        self, client: Any, lateral_friction: float = 1.0, restitution: float = 0.0
+    ) -> tuple[int, ...]:
+        """Create the terrain in a PyBullet client; returns the static body ids (ground plane
+        first when there is one).
+
+        The ground plane is one ``GEOM_PLANE`` body at ``ground_height``; the blocks are one static
+        compound body (``createCollisionShapeArray``) with the same boxes, and a matching visual.
+        ``lateral_friction`` and ``restitution`` are set on every body.
+        """
+        ids: list[int] = []
+        if self.ground_height is not None:
+            shape = client.createCollisionShape(p.GEOM_PLANE)
+            vis = client.createVisualShape(
+                p.GEOM_BOX, halfExtents=(30.0, 30.0, 0.0005), rgbaColor=self.ground_rgba,
+                visualFramePosition=(0.0, 0.0, -0.0005),
+            )  # fmt: skip
+            ids.append(
+                client.createMultiBody(
+                    baseMass=0.0,
+                    baseCollisionShapeIndex=shape,
+                    baseVisualShapeIndex=vis,
+                    basePosition=(0.0, 0.0, self.ground_height),
+                )
+            )
+        if self.blocks:
+            n = len(self.blocks)
+            ext = [list(b.half_extents) for b in self.blocks]
+            pos = [list(b.center) for b in self.blocks]
+            orn = [list(p.getQuaternionFromEuler((b.roll, b.pitch, b.yaw))) for b in self.blocks]
+            shape = client.createCollisionShapeArray(
+                [p.GEOM_BOX] * n,
+                halfExtents=ext,
+                collisionFramePositions=pos,
+                collisionFrameOrientations=orn,
+            )
+            vis = client.createVisualShapeArray(
+                [p.GEOM_BOX] * n,
+                halfExtents=ext,
+                visualFramePositions=pos,
+                visualFrameOrientations=orn,
+                rgbaColors=[list(b.rgba) for b in self.blocks],
+            )
+            ids.append(
+                client.createMultiBody(
+                    baseMass=0.0, baseCollisionShapeIndex=shape, baseVisualShapeIndex=vis
+                )
+            )
+        for body in ids:
+            client.changeDynamics(
+                body, -1, lateralFriction=lateral_friction, restitution=restitution
+            )
+        return tuple(ids)
+
+    def describe(self) -> dict[str, Any]:
+        """``{"terrain": name, "terrain_params": {...}}`` for JSON summaries."""
+        return {"terrain": self.name, "terrain_params": dict(self.params)}

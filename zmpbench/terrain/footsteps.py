@@ -1,0 +1,305 @@
+"""Simple, deterministic footstep placement for walking straight across a terrain (+x).
+
+:func:`plan_footsteps` rules, in order:
+
+1. The initial stance: both sole centres at x = 0, y = +-``step_width``/2, on the surface.
+2. **Treads** (stairs, stepping tiles: ``Terrain.treads``): one footstep per tread, centred on it
+   (so the foot lies fully on the tread, which is at least as long as the foot). The next tread is
+   taken when its centre is within ``max_step_length`` of the previous footstep.
+3. **Continuous ground** (flat, slopes): the next footstep is ``step_length`` ahead (horizontal
+   spacing), moved back in 1 mm steps until the whole sole lies on one planar face of the terrain
+   (its four corners and edge midpoints on the same face, ``edge_margin`` from that face's
+   boundary), and, before a tread, until the toe stays as far short of the tread as it is from
+   the tread's ends on the treads (half the treads' spare length); if no place down to
+   20 mm ahead fits, forward in 1 mm steps up to ``max_step_length`` (past a crease).
+4. Each footstep's height is the surface height at its centre and its roll and pitch those of the
+   surface normal there (:meth:`Terrain.gradient_angles`): the foot lies flat on the face.
+5. The walk ends with a closing step bringing the other foot beside the last one, once a footstep
+   reaches ``terrain.walk_end`` (or after ``n_steps`` forward footsteps).
+6. **Reach**: every consecutive pair is checked with :func:`pair_reachable` (the HOAP-2 legs' IK in
+   double support, at CoM phases 0.2 to 0.8 between the feet; the CoM height rule of the
+   controller); an unreachable pair raises :class:`TerrainError` naming it and the limit hit.
+
+The planner is replaceable: :func:`terrain_plan` takes an explicit list of footsteps instead.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from zmpbench.checks import integer, non_negative, positive
+from zmpbench.frames import foot_frame, rpy_matrix
+from zmpbench.plan import FootShape, Footstep, FootstepPlan
+from zmpbench.terrain.base import Terrain, TerrainError
+
+#: Horizontal footstep spacing on continuous ground [m] (seed paper, Sec. IV: 0.1 m).
+STEP_LENGTH_M = 0.1
+#: Longest footstep spacing the planner accepts between treads [m]: the HOAP-2 model reaches
+#: 0.13 m on flat ground in double support (:func:`pair_reachable` with the walking crouch).
+MAX_STEP_LENGTH_M = 0.13
+#: Lateral distance between the sole centres [m]: the hip spacing (2 x 0.039 m).
+STEP_WIDTH_M = 0.078
+#: CoM phases (share of the way from the rear to the front foot) checked in double support: the
+#: convolution-sum CoM of the paper walk is at 0.19 at landing and 0.80 at lift-off.
+DSP_PHASES = (0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8)
+
+
+def foot_on_surface(terrain: Terrain, step: Footstep, shape: FootShape | None = None) -> np.ndarray:
+    """Signed heights [m] of the sole's four corners above the surface (0: on it), shape (4,)."""
+    shape = shape or FootShape()
+    f = foot_frame(step)
+    hl, hw = shape.length / 2.0, shape.width / 2.0
+    local = np.array([[hl, hw, 0.0], [hl, -hw, 0.0], [-hl, hw, 0.0], [-hl, -hw, 0.0]])
+    pts = f.to_world(local)
+    return pts[:, 2] - terrain.height(pts[:, 0], pts[:, 1])
+
+
+def _sole_points(x: float, y: float, yaw: float, pitch_cos: float, shape: FootShape) -> np.ndarray:
+    hl, hw = shape.length / 2.0 * pitch_cos, shape.width / 2.0
+    local = np.array([[sx * hl, sy * hw] for sx in (-1.0, 0.0, 1.0) for sy in (-1.0, 0.0, 1.0)])
+    c, s = math.cos(yaw), math.sin(yaw)
+    return local @ np.array([[c, s], [-s, c]]) + (x, y)
+
+
+def _on_one_face(terrain: Terrain, x: float, y: float, shape: FootShape, margin: float) -> bool:
+    _, n, idx0 = terrain.surface(x, y)
+    if int(idx0) == -2:
+        return False
+    pts = _sole_points(x, y, 0.0, float(n[2]) / math.hypot(n[0], n[2]) if n[2] else 1.0, shape)
+    _, _, idx = terrain.surface(pts[:, 0], pts[:, 1])
+    if not np.all(idx == idx0):
+        return False
+    if margin > 0.0:
+        return bool(np.all(terrain.edge_distance(pts[:, 0], pts[:, 1]) >= margin))
+    return True
+
+
+def footstep_on(terrain: Terrain, foot: str, x: float, y: float, yaw: float = 0.0) -> Footstep:
+    """A footstep of ``foot`` with its sole centre at (x, y) on the surface, flat on it."""
+    z = float(terrain.height(x, y))
+    if not math.isfinite(z):
+        raise TerrainError("footstep (x, y)", (x, y), "a point over the terrain's surface")
+    roll, pitch = terrain.gradient_angles(x, y, yaw)
+    return Footstep(foot, (x, y, z), yaw=yaw, roll=roll, pitch=pitch)
+
+
+def pair_reachable(
+    rear: Footstep,
+    front: Footstep,
+    com_height: float | None = None,
+    rise_fraction: float | None = None,
+    phases: Sequence[float] = DSP_PHASES,
+    knee_deg: float | None = None,
+) -> str | None:
+    """Whether the HOAP-2 legs reach both feet of a double support; None if so, else the limit.
+
+    The CoM is put at each phase of ``phases`` of the way from the rear to the front sole centre
+    along the walking direction (midway between them across it: the lateral sway is left out),
+    at the controller's double-support height (``H`` above the lower foot plus
+    ``rise_fraction`` of the height difference, :func:`zmpbench.sim.controller.com_height_schedule`),
+    the pelvis at the walking crouch's CoM offset and tilt (:func:`walking_com_height`), and both
+    legs are solved by the closed-form IK. Returns the first
+    :class:`~zmpbench.robots.hoap2.kinematics.UnreachableError` limit met (e.g. ``"reach"``,
+    ``"rleg_ankle_pitch"``) with the phase, or None.
+    """
+    from zmpbench.robots.hoap2 import kinematics as kin
+    from zmpbench.robots.hoap2.params import SOLE_CENTRE_AHEAD_M
+    from zmpbench.sim.controller import (
+        DEFAULT_COM_RISE_FRACTION,
+        crouch_pose,
+        walking_com_height,
+    )
+
+    pose = crouch_pose() if knee_deg is None else crouch_pose(knee_deg)
+    h0, offset, tilt = walking_com_height(pose)
+    H = h0 if com_height is None else positive("com_height", com_height, TerrainError)
+    beta = DEFAULT_COM_RISE_FRACTION if rise_fraction is None else float(rise_fraction)
+    pa, pb = np.asarray(rear.position), np.asarray(front.position)
+    z_low, dz = min(pa[2], pb[2]), abs(pb[2] - pa[2])
+    heading = math.atan2(
+        math.sin(rear.yaw) + math.sin(front.yaw), math.cos(rear.yaw) + math.cos(front.yaw)
+    )
+    c, s = math.cos(heading), math.sin(heading)
+    r_pelvis = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ tilt
+    sides = {"left": "L", "right": "R"}
+    e = np.array([c, s, 0.0])
+    n_side = np.array([-s, c, 0.0])
+    d = pb - pa
+    for ph in phases:
+        com = pa + ph * float(d @ e) * e + 0.5 * float(d @ n_side) * n_side
+        com[2] = z_low + beta * dz + H
+        pelvis = com - r_pelvis @ offset
+        for st in (rear, front):
+            rot = rpy_matrix(st.roll, st.pitch, st.yaw)
+            ee = np.asarray(st.position) - rot @ np.array([SOLE_CENTRE_AHEAD_M, 0.0, 0.0])
+            target = np.eye(4)
+            target[:3, :3] = r_pelvis.T @ rot
+            target[:3, 3] = r_pelvis.T @ (ee - pelvis)
+            try:
+                kin.leg_ik(sides[st.foot], target)
+            except kin.UnreachableError as exc:
+                return f"{exc.limit} at CoM phase {ph:g} ({st.foot} foot)"
+    return None
+
+
+def plan_footsteps(
+    terrain: Terrain,
+    n_steps: int | None = None,
+    *,
+    step_length: float = STEP_LENGTH_M,
+    max_step_length: float = MAX_STEP_LENGTH_M,
+    step_width: float = STEP_WIDTH_M,
+    first_swing: str = "right",
+    foot_shape: FootShape | None = None,
+    edge_margin: float = 0.0,
+    check_reach: bool = True,
+) -> tuple[Footstep, ...]:
+    """Footsteps straight across ``terrain`` along +x (module docstring for the rules).
+
+    Args:
+        terrain: the terrain.
+        n_steps: number of forward footsteps; default: until a footstep reaches
+            ``terrain.walk_end``.
+        step_length: spacing on continuous ground [m].
+        max_step_length: longest spacing accepted onto a tread [m].
+        step_width: lateral distance between the sole centres [m].
+        first_swing: the foot that moves first.
+        foot_shape: the sole (default HOAP-2, 0.098 x 0.063 m).
+        edge_margin: distance kept between the sole and a face's boundary on continuous ground [m].
+        check_reach: check every double support with :func:`pair_reachable`.
+
+    Returns:
+        the initial stance (two footsteps), the forward footsteps and the closing step.
+    """
+    shape = foot_shape or FootShape()
+    L = positive("step_length", step_length, TerrainError)
+    L_max = positive("max_step_length", max_step_length, TerrainError)
+    w = positive("step_width", step_width, TerrainError)
+    margin = non_negative("edge_margin", edge_margin, TerrainError)
+    if first_swing not in ("left", "right"):
+        raise TerrainError("first_swing", first_swing, "'left' or 'right'")
+    limit = None if n_steps is None else integer("n_steps", n_steps, 1, 1000, TerrainError)
+    other = "left" if first_swing == "right" else "right"
+    side = {"left": w / 2.0, "right": -w / 2.0}
+    feet = (first_swing, other)
+    steps = [footstep_on(terrain, f, 0.0, side[f]) for f in feet]
+    for st in steps:
+        if not _on_one_face(terrain, 0.0, st.position[1], shape, 0.0):
+            raise TerrainError(
+                "terrain", terrain.name, "flat ground under the initial stance at x = 0"
+            )
+    treads = terrain.treads
+    short = [b - a for a, b in treads if b - a <= 2.0 * L_max]
+    t_ref = float(np.median(short)) if short else shape.length
+
+    def _target(t: tuple[float, float]) -> float:
+        """Where a footstep goes on a tread: its centre; on a long tread (a landing), as far in
+        as on the other treads."""
+        a, b = t
+        return (a + b) / 2.0 if b - a <= 2.0 * L_max else a + t_ref / 2.0
+
+    x, k = 0.0, 0
+    while (limit is None and x < terrain.walk_end - 1e-9) or (limit is not None and k < limit):
+        foot = feet[k % 2]
+        y = side[foot]
+        cur = next((t for t in treads if t[0] - 1e-9 <= x <= t[1] + 1e-9), None)
+        ahead = [t for t in treads if t[0] > x + 1e-9]
+        nxt = ahead[0] if ahead else None
+        on_short = cur is not None and cur[1] - cur[0] <= 2.0 * L_max
+        x_new = None
+        if nxt is not None and (_target(nxt) - x <= L_max + 1e-9 or on_short):
+            x_new = _target(nxt)
+            if x_new - x > L_max + 1e-9:
+                raise TerrainError(
+                    "tread spacing", round(x_new - x, 6),
+                    f"<= max_step_length = {L_max} m", f"from x = {x:.4f} m to the next tread",
+                )  # fmt: skip
+        else:
+            hi = x + L
+            gap = max(margin, (t_ref - shape.length) / 2.0)  # toe to the next tread, as on treads
+            if nxt is not None:
+                hi = min(hi, nxt[0] - shape.length / 2.0 - gap)
+            cand = hi
+            while cand > x + 0.02 - 1e-9:
+                if _on_one_face(terrain, cand, y, shape, margin):
+                    x_new = cand
+                    break
+                cand -= 0.001
+            cand = x + L + 0.001
+            while x_new is None and cand <= x + L_max + 1e-9:
+                if _on_one_face(terrain, cand, y, shape, margin) and (
+                    nxt is None or cand + shape.length / 2.0 + gap <= nxt[0] + 1e-9
+                ):
+                    x_new = cand
+                cand += 0.001
+            if x_new is None:
+                raise TerrainError(
+                    "footstep", f"after x = {x:.4f} m",
+                    f"a place within {L} m where the {shape.length} m sole lies on one face",
+                )  # fmt: skip
+        x_new = round(x_new, 9)
+        steps.append(footstep_on(terrain, foot, x_new, y))
+        x, k = x_new, k + 1
+    last = steps[-1]
+    closing = feet[k % 2]
+    steps.append(footstep_on(terrain, closing, last.position[0], side[closing]))
+    if check_reach:
+        for i in range(1, len(steps)):
+            a, b = steps[i - 1], steps[i]
+            rear, front = (a, b) if a.position[0] <= b.position[0] else (b, a)
+            why = pair_reachable(rear, front)
+            if why is not None:
+                raise TerrainError(
+                    f"footsteps[{i - 1}:{i + 1}]",
+                    f"x {a.position[0]:.4f} -> {b.position[0]:.4f} m, z {a.position[2]:.4f} -> {b.position[2]:.4f} m",
+                    "a double support the HOAP-2 legs reach",
+                    why,
+                )
+    return tuple(steps)
+
+
+def terrain_plan(
+    terrain: Terrain,
+    footsteps: Sequence[Footstep] | None = None,
+    *,
+    n_steps: int | None = None,
+    step_duration: float = 1.5,
+    max_jerk: float = 20.0,
+    max_com_speed: float = 0.2,
+    com_height: float | None = None,
+    initial_rest: float = 1.0,
+    final_rest: float = 1.0,
+    **placement,
+) -> FootstepPlan:
+    """A timed plan across ``terrain``: the paper's timing (1.5 s steps, DSPs from the 20 m/s^3
+    jerk bound, Eqs. 9-12) on :func:`plan_footsteps` (or on the explicit ``footsteps``).
+
+    ``com_height`` [m] is the H of the DSP bound (default: the walking crouch's,
+    :func:`zmpbench.sim.controller.walking_com_height`); ``placement`` goes to
+    :func:`plan_footsteps`.
+    """
+    from zmpbench.sim.controller import walking_com_height
+
+    steps = (
+        tuple(footsteps) if footsteps is not None else plan_footsteps(terrain, n_steps, **placement)
+    )
+    n = len(steps) - 2
+    if n < 1:
+        raise TerrainError("footsteps", len(steps), "at least 3 (the stance and one swing)")
+    T = positive("step_duration", step_duration, TerrainError)
+    h = (
+        walking_com_height()[0]
+        if com_height is None
+        else positive("com_height", com_height, TerrainError)
+    )
+    base = FootstepPlan(
+        footsteps=steps,
+        ssp_durations=(T * 0.8,) * n,
+        dsp_durations=(T * 0.2,) * (n + 1),
+        initial_rest=initial_rest,
+        final_rest=final_rest,
+    )
+    return base.with_dsp_from_jerk_bound(max_jerk, max_com_speed, h)
