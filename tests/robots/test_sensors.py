@@ -64,3 +64,20 @@ def test_no_contact_gives_nan() -> None:
         assert r.contact == {"R": False, "L": False}
         assert np.isnan(r.both).all() and np.isnan(r.right).all()
         assert np.isnan(contact_zmp(w)).all()
+
+
+def test_sensors_read_terrain_blocks_too() -> None:
+    """Standing on a stair tread (a terrain block, not the plane), the pads carry the whole weight
+    and their ZMP equals the CoP of all contact points: the sensors see every ground body."""
+    from zmpbench.terrain import get_terrain
+
+    terrain = get_terrain("stairs_up")
+    x = 0.475  # pelvis over the middle of the 2nd tread (0.425-0.55 m): the soles are fully on it
+    with HoapWorld(terrain=terrain) as world:
+        world.reset_pose(params.walk_pose(), (x, 0.0, 0.0), ground_height=terrain.height(x, 0.0))
+        world.step(1000)
+        forces = foot_forces(world)
+        total = sum(float(f.sum()) for f in forces.values())
+        assert total == pytest.approx(world.total_mass * 9.81, rel=0.02)
+        np.testing.assert_allclose(sensor_zmp(world).both, contact_zmp(world), atol=1e-3)
+        assert abs(sensor_zmp(world).both[0] - x) < 0.03

@@ -45,10 +45,12 @@ def foot_forces(world: HoapWorld) -> dict[str, np.ndarray]:
     for foot in FEET:
         f = np.zeros(len(SENSOR_NAMES))
         for k, name in enumerate(pad_link_names(foot)):
-            pts = c.getContactPoints(
-                bodyA=world.robot, bodyB=world.plane, linkIndexA=world.link_index[name]
+            link = world.link_index[name]
+            f[k] = sum(
+                pt[9]
+                for ground in world.ground_bodies
+                for pt in c.getContactPoints(bodyA=world.robot, bodyB=ground, linkIndexA=link)
             )
-            f[k] = sum(pt[9] for pt in pts)
         out[foot] = f
     return out
 
@@ -116,13 +118,21 @@ def sensor_zmp(world: HoapWorld, threshold: float = CONTACT_THRESHOLD_N) -> ZmpR
     return ZmpReading(zr, zl, zb, forces, contact)
 
 
+def _ground_contacts(world: HoapWorld) -> list:
+    """Every contact point between the robot and the ground bodies (plane or terrain blocks)."""
+    c = world.client
+    return [
+        pt for g in world.ground_bodies for pt in c.getContactPoints(bodyA=world.robot, bodyB=g)
+    ]
+
+
 def contact_zmp(world: HoapWorld) -> np.ndarray:
     """Reference ZMP (xy, m): centre of pressure of *all* robot-ground contact points PyBullet reports.
 
     On flat ground the friction forces lie in the plane, so the CoP of the normal forces at their
     points on the ground is the ZMP. NaN (2,) if there is no contact.
     """
-    pts = world.client.getContactPoints(bodyA=world.robot, bodyB=world.plane)
+    pts = _ground_contacts(world)
     if not pts:
         return np.full(2, np.nan)
     f = np.array([pt[9] for pt in pts])
@@ -134,5 +144,5 @@ def non_foot_contacts(world: HoapWorld) -> list[str]:
     """Names of robot links other than the sensor pads that touch the ground (e.g. after a fall)."""
     pads = {world.link_index[n] for foot in FEET for n in pad_link_names(foot)}
     names = {v: k for k, v in world.link_index.items()}
-    pts = world.client.getContactPoints(bodyA=world.robot, bodyB=world.plane)
+    pts = _ground_contacts(world)
     return sorted({names[pt[3]] for pt in pts if pt[3] not in pads})
