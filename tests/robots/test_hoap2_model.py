@@ -146,3 +146,11 @@ def test_worlds_have_their_own_clients() -> None:
 
 def test_shipped_urdf_equals_builder_output() -> None:
     assert URDF_PATH.read_text() == build_urdf(), "run python -m zmpbench.robots.hoap2.build_urdf"
+
+
+@pytest.mark.parametrize("dt", [0.0, -1e-3, float("nan")])
+def test_world_rejects_bad_timestep(dt: float) -> None:
+    from zmpbench.errors import ValidationError
+
+    with pytest.raises(ValidationError, match=r"timestep = .*(positive|finite)"):
+        HoapWorld(timestep=dt)

@@ -25,6 +25,7 @@ import numpy as np
 import pybullet as p
 from pybullet_utils.bullet_client import BulletClient
 
+from zmpbench.checks import positive
 from zmpbench.robots.hoap2 import sensors
 from zmpbench.robots.hoap2.kinematics import link_poses, rot_z
 from zmpbench.robots.hoap2.params import (
@@ -110,6 +111,8 @@ class HoapWorld:
         urdf_path: URDF to load (default: the shipped model).
         terrain: a :class:`zmpbench.terrain.Terrain` to build instead of the flat plane (its
             :meth:`~zmpbench.terrain.Terrain.build`); ``None``: the plane at z = 0.
+        gui: open PyBullet's window (needs a display) instead of the headless DIRECT client; the
+            physics and its numbers are the same.
 
     Use as a context manager (``with HoapWorld() as w: ...``) or call :meth:`close`.
     """
@@ -127,9 +130,9 @@ class HoapWorld:
         pad_damping: float | None = None,
         urdf_path: str | Path | None = None,
         terrain: object | None = None,
+        gui: bool = False,
     ) -> None:
-        if timestep <= 0:
-            raise ValueError(f"timestep must be > 0 s, got {timestep}")
+        positive("timestep", timestep)
         self.timestep = float(timestep)
         self.position_gain = float(
             WEBOTS_POSITION_P * timestep if position_gain is None else position_gain
@@ -137,7 +140,7 @@ class HoapWorld:
         self.velocity_gain = float(velocity_gain)
         self.max_torque = float(max_torque)
         self.max_velocity = float(max_velocity)
-        self.client = BulletClient(connection_mode=p.DIRECT)
+        self.client = BulletClient(connection_mode=p.GUI if gui else p.DIRECT)
         c = self.client
         c.resetSimulation()
         c.setPhysicsEngineParameter(
