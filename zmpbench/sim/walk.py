@@ -249,6 +249,7 @@ def simulate_walk(
     swing_window: tuple[float, float] | None = None,
     initial_pose: Mapping[str, float] | None = None,
     on_step: Callable[[float, HoapWorld], None] | None = None,
+    gui: bool = False,
 ) -> WalkResult:
     """Walk ``plan`` with the CoM of generator ``generator_name`` on the PyBullet HOAP-2.
 
@@ -282,6 +283,8 @@ def simulate_walk(
         initial_pose: the standing pose (default :func:`~zmpbench.sim.controller.crouch_pose`).
         on_step: called as ``on_step(t, world)`` after every physics step (e.g. to render
             snapshots); it must not change the world.
+        gui: watch the walk in PyBullet's window (needs a display); the numbers are the same as
+            headless.
     """
     t_start = time.perf_counter()
     fall = fall or FallCriteria()
@@ -332,6 +335,7 @@ def simulate_walk(
         lateral_friction=lateral_friction,
         solver_iterations=solver_iterations,
         terrain=terrain,
+        gui=gui,
     ) as world:
         z0_ground = float(np.mean([f.position[2] for f in ctrl.plan.footsteps[:2]]))
         world.reset_pose(
