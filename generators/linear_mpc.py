@@ -28,7 +28,7 @@ OSQP (its own interface) solves the QP condensed, the jerks the only variables, 
 directions the constraint matrix never changes, only vectors do, and each solve is warm-started
 from the previous primal and dual solutions shifted by one period. Longer horizons, and any other
 solver name (through ``qpsolvers.solve_qp``), use the sparse form with the states as variables
-and the dynamics as equality rows (:class:`_SparseQP`).
+and the dynamics as equality rows (:class:`_SparseQP`), warm-started the same way.
 """
 
 from __future__ import annotations
@@ -331,6 +331,17 @@ class LinearMPC(PatternGenerator):
 #: a condensed iteration costs ~80 us against ~30 us sparse (``docs/generators/linear_mpc.md``).
 CONDENSED_MAX_HORIZON = 32
 
+#: OSQP settings of the sparse QP besides :class:`Params`' tolerances and iteration limit:
+#: termination checked every 5 iterations (OSQP's 25 made every warm-started solve run 25,
+#: where 15 suffice at N = 64); rho and its adaptation left at OSQP's defaults (rho 0.01 or 1,
+#: ``adaptive_rho_interval`` 25 or 100 changed no case consistently at N = 48, 64, 96).
+SPARSE_OSQP_SETTINGS: dict[str, Any] = {
+    "check_termination": 5,
+    "warm_starting": True,
+    "polishing": False,
+    "verbose": False,
+}
+
 #: OSQP settings of the condensed QP besides :class:`Params`' tolerances and iteration limit.
 #: ``check_termination``: OSQP's default 25 makes every solve run >= 25 iterations, where the
 #: warm-started QP usually converges in 10-20. ``scaling``: OSQP's Ruiz equilibration (its
@@ -504,8 +515,15 @@ class _SparseQP:
     ``A X_k`` in the first block), so the KKT matrix is banded and its refactorisation is cheap
     when the polygon rows change. Polygon rows: ``a . (C X_i^x, C X_i^y) <= b`` at the MPC samples
     and ``a . (z_l^x, z_l^y) <= b`` at the fine samples of the first period, with
-    ``z_l = Zx_f[l] X_k + Zu_f[l] u_0``. Built once at the walk's first sample; afterwards only
-    vectors change, and the polygon rows' numbers when the polygons in the horizon change.
+    ``z_l = Zx_f[l] X_k + Zu_f[l] u_0``. The rows ``a`` of a sample's polygon are chosen as in
+    :class:`_CondensedQP`: the reference's fixed directions bounded by each polygon's support
+    function when there are at most ``2 E`` of them (the matrix never changes, OSQP never
+    refactorises: at N = 64 a refactorisation cost as much as 10 iterations), else each
+    polygon's own edges padded to ``E`` rows (the numbers change, and OSQP refactorises, when
+    the polygons in the horizon change). Built once at the walk's first sample.
+
+    The first solve starts from the unconstrained minimiser; each later one from the previous
+    primal and dual solutions shifted one period (:meth:`_shift`, :meth:`_shift_dual`).
     """
 
     def __init__(self, params: Params, s: MPCSetup, reference: ZmpReference) -> None:
@@ -514,12 +532,21 @@ class _SparseQP:
         self.n = len(reference)
         hs = [polygon_halfspaces(poly) for poly in reference.polygons]
         E = max(a.shape[0] for a, _ in hs)  # pad every polygon to E rows (repeat the last edge)
-        self.polyA = np.empty((len(hs), E, 2))
-        self.polyb = np.empty((len(hs), E))
-        for i, (a, b) in enumerate(hs):
-            pad = E - a.shape[0]
-            self.polyA[i] = np.vstack([a, np.repeat(a[-1:], pad, axis=0)])
-            self.polyb[i] = np.concatenate([b, np.repeat(b[-1:], pad)])
+        dirs = distinct_directions(np.vstack([a for a, _ in hs]))
+        self.fixed = len(dirs) <= 2 * E
+        if self.fixed:
+            self.polyb = np.array([support_bounds(v, dirs) for v in reference.polygons])
+            self.polyA = np.broadcast_to(dirs, (len(hs), *dirs.shape))
+            axes = dirs != 0.0
+            E = len(dirs)
+        else:
+            self.polyA = np.empty((len(hs), E, 2))
+            self.polyb = np.empty((len(hs), E))
+            for i, (a, b) in enumerate(hs):
+                pad = E - a.shape[0]
+                self.polyA[i] = np.vstack([a, np.repeat(a[-1:], pad, axis=0)])
+                self.polyb[i] = np.concatenate([b, np.repeat(b[-1:], pad)])
+            axes = np.ones((E, 2), dtype=bool)
         self.E = E
         self.offsets = np.concatenate([np.arange(1, N + 1) * m, np.arange(1, m)])
         nv = 4 * N  # variables per axis
@@ -553,7 +580,7 @@ class _SparseQP:
         slot_edge, slot_axis, slot_coef = [], [], []
         for i in range(1, N + 1):
             for e in range(E):
-                for d in range(2):
+                for d in np.flatnonzero(axes[e]):
                     for j in cz:
                         rows.append(r), cols.append(xvar(d, i, j)), vals.append(0.0)
                         slot_edge.append((i - 1) * E + e), slot_axis.append(d)
@@ -561,7 +588,7 @@ class _SparseQP:
                 r += 1
         for ell in range(1, m):  # fine samples of the first period: a_d * Zu_f[l] on u_0^d
             for e in range(E):
-                for d in range(2):
+                for d in np.flatnonzero(axes[e]):
                     rows.append(r), cols.append(uvar(d, 0)), vals.append(0.0)
                     slot_edge.append((N + ell - 1) * E + e), slot_axis.append(d)
                     slot_coef.append(s.Zu[N + ell - 1, 0])
@@ -628,6 +655,7 @@ class _SparseQP:
         self.last_support: np.ndarray | None = None
         self.solver: Any = None
         self.x_prev: np.ndarray | None = None
+        self.y_prev: np.ndarray | None = None
 
     def solve(self, k: int, X: np.ndarray, u_prev: np.ndarray, r: np.ndarray) -> np.ndarray:
         """First jerk (x, y) at sample ``k`` from state X (3, 2), last jerk, reference r (N, 2)."""
@@ -645,7 +673,9 @@ class _SparseQP:
             bb[N:] -= a[N:, :, 0] * zf[:, 0, None] + a[N:, :, 1] * zf[:, 1, None]
         up[self.n_eq :] = bb.reshape(-1)
         q = self.Qr @ r.T.reshape(-1) + self.Qu @ u_prev
-        changed = self.last_support is None or not np.array_equal(idx, self.last_support)
+        changed = self.last_support is None or (
+            not self.fixed and not np.array_equal(idx, self.last_support)
+        )
         time_k = k * s.dt
         if changed:
             ax = a.reshape(-1, 2)  # (S E, 2)
@@ -665,20 +695,21 @@ class _SparseQP:
                     eps_abs=p.eps_abs,
                     eps_rel=p.eps_rel,
                     max_iter=p.max_iter,
-                    warm_starting=True,
-                    polishing=False,
-                    verbose=False,
+                    **SPARSE_OSQP_SETTINGS,
                 )
             elif changed:
                 self.solver.update(q=q, l=lo, u=up, Ax=self.vals[self.perm])
             else:
                 self.solver.update(q=q, l=lo, u=up)
             if self.x_prev is not None:
-                self.solver.warm_start(x=self.x_prev)
+                self.solver.warm_start(x=self.x_prev, y=self.y_prev)
+            else:  # cold start from the unconstrained minimiser
+                self.solver.warm_start(x=self._unconstrained(X, u_prev, r))
             res = self.solver.solve(raise_error=False)
             if res.info.status_val != osqp.SolverStatus.OSQP_SOLVED:
                 raise SolverError(time_k, str(res.info.status), "osqp")
             x = np.array(res.x)
+            self.y_prev = self._shift_dual(res.y)
         else:
             Aqp = sp.csc_matrix(
                 (self.vals[self.perm], self.indices, self.indptr), shape=(self.n_rows, 2 * nv)
@@ -704,6 +735,34 @@ class _SparseQP:
         self.last_support = idx
         self.x_prev = self._shift(x, X)
         return np.array([x[0], x[nv]])
+
+    def _unconstrained(self, X: np.ndarray, u_prev: np.ndarray, r: np.ndarray) -> np.ndarray:
+        """The unconstrained minimiser ``U = -H^-1 g`` (Wieber 2006, Sec. III) and its predicted
+        states, in this QP's variables: the first solve's start."""
+        s, N = self.s, self.params.horizon
+        g = s.Gx @ X + s.Gr @ r + np.outer(s.Gu, u_prev) + np.outer(s.Gt, r[-1])  # (N, 2)
+        U = -scipy.linalg.cho_solve(scipy.linalg.cho_factor(s.H), g)
+        out = np.empty((2, 4 * N))
+        out[:, :N] = U.T
+        A, B = s.coarse.A, s.coarse.B[:, 0]
+        Xi = X
+        for i in range(N):
+            Xi = A @ Xi + np.outer(B, U[i])  # (3, 2)
+            out[:, N + 3 * i : N + 3 * i + 3] = Xi.T
+        return out.reshape(-1)
+
+    def _shift_dual(self, y: np.ndarray) -> np.ndarray:
+        """Dual warm start of the next solve, in the row layout of ``__init__``: the dynamics'
+        multipliers (per axis, period, state component) and the MPC samples' polygon
+        multipliers (per sample, edge) moved one period on, the last period repeated; the fine
+        samples' multipliers (new samples) zero."""
+        N, E = self.params.horizon, self.E
+        out = np.empty_like(y)
+        eq, w = y[: self.n_eq].reshape(2, N, 3), out[: self.n_eq].reshape(2, N, 3)
+        w[:, :-1], w[:, -1] = eq[:, 1:], eq[:, -1]
+        pol, w = y[self.n_eq : self.n_eq + N * E].reshape(N, E), out[self.n_eq :].reshape(-1, E)
+        w[: N - 1], w[N - 1], w[N:] = pol[1:], pol[-1], 0.0
+        return out
 
     def _shift(self, x: np.ndarray, X: np.ndarray) -> np.ndarray:
         """Warm start of the next solve: the plan moved one period on, the last period repeated."""

@@ -191,3 +191,20 @@ def test_condensed_and_sparse_osqp_give_the_same_walk(monkeypatch):
     b = LinearMPC(zmp_weight=100.0).generate(ref, LIPM(H))
     np.testing.assert_allclose(b.com, a.com, atol=1e-4)
     assert np.max(np.abs(b.com - a.com)) > 0  # the two forms were both used
+
+
+def test_sparse_warm_start_gives_the_cold_start_walk(monkeypatch):
+    """Beyond CONDENSED_MAX_HORIZON each sparse QP starts from the previous primal and dual
+    solutions shifted one period; starting every solve from zero instead (a cold start) gives
+    the same walk to OSQP's tolerance (1e-6 on unit-normal rows), constraints active
+    (zmp_weight = 100): the warm start changes where ADMM starts, not the optimum."""
+    import generators.linear_mpc as lm
+
+    ref, N = _walk(0.05), lm.CONDENSED_MAX_HORIZON + 8
+    warm = LinearMPC(zmp_weight=100.0, horizon=N).generate(ref, LIPM(H))
+    monkeypatch.setattr(lm._SparseQP, "_shift", lambda self, x, X: np.zeros_like(x))
+    monkeypatch.setattr(lm._SparseQP, "_shift_dual", lambda self, y: np.zeros_like(y))
+    monkeypatch.setattr(lm._SparseQP, "_unconstrained", lambda self, X, u, r: np.zeros(8 * N))
+    cold = LinearMPC(zmp_weight=100.0, horizon=N).generate(ref, LIPM(H))
+    np.testing.assert_allclose(warm.com, cold.com, atol=1e-4)
+    assert _margins(warm).min() < 1e-3  # the polygon constraints were active
