@@ -30,18 +30,17 @@ import dataclasses
 import datetime as _dt
 import math
 import os
-import platform
 import statistics
 import sys
 import time
 from collections.abc import Sequence
-from importlib import metadata
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from analysis.metrics import summary
+from analysis.report import machine
 from analysis.tables import write_csv, write_markdown
 from zmpbench.errors import ZmpBenchError
 from zmpbench.lipm import LIPM
@@ -224,30 +223,16 @@ def _load() -> str:
 
 
 def machine_info() -> dict[str, str]:
-    """Platform, CPU model (/proc/cpuinfo), cores, load, Python and library versions, date."""
-    cpu = platform.processor() or "unknown"
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as fh:
-            for line in fh:
-                if line.lower().startswith("model name"):
-                    cpu = line.split(":", 1)[1].strip()
-                    break
-    except OSError:
-        pass
-    libs = []
-    for lib in ("zmpbench", "numpy", "scipy", "control", "osqp", "qpsolvers", "casadi"):
-        try:
-            libs.append(f"{lib} {metadata.version(lib)}")
-        except metadata.PackageNotFoundError:
-            pass
+    """Date, the machine and versions (:func:`analysis.report.machine`) and the load at start."""
+    base = machine()
     return {
         "date (UTC)": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M"),
-        "platform": platform.platform(),
-        "CPU": cpu,
-        "cores": str(os.cpu_count()),
+        "platform": base["platform"],
+        "CPU": base["CPU"],
+        "cores": base["cores"],
         "load average (1, 5, 15 min) at start": _load(),
-        "Python": sys.version.split()[0],
-        "libraries": ", ".join(libs),
+        "Python": base["Python"],
+        "libraries": base["libraries"],
     }
 
 

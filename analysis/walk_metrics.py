@@ -196,6 +196,7 @@ def walk_summary(
 
 
 def _clean(v: Any) -> Any:
+    """A JSON-safe scalar: NaN and inf become None, numpy scalars Python ones."""
     if isinstance(v, float) and not math.isfinite(v):
         return None
     if isinstance(v, np.generic):

@@ -81,7 +81,7 @@ def projected_inside_fraction(result: WalkResult) -> float:
 
 def terrain_summary(result: WalkResult, controller_info: bool = True) -> dict[str, Any]:
     """fig8/fig9 JSON keys plus the terrain's (module docstring)."""
-    from analysis.walk_metrics import walk_summary
+    from analysis.walk_metrics import _clean, walk_summary
 
     s = walk_summary(result)
     terrain = result.terrain
@@ -97,11 +97,3 @@ def terrain_summary(result: WalkResult, controller_info: bool = True) -> dict[st
         [round(f.position[0], 4), round(f.position[2], 4)] for f in result.plan.footsteps
     ]
     return {k: _clean(v) for k, v in s.items()}
-
-
-def _clean(v: Any) -> Any:
-    if isinstance(v, float) and not math.isfinite(v):
-        return None
-    if isinstance(v, np.generic):
-        return _clean(v.item())
-    return v
