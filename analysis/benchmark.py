@@ -7,7 +7,7 @@ What is timed (see ``benchmarks/README.md``):
 
 * every registered generator (:func:`zmpbench.list_generators`, default parameters) on straight
   walks of 10, 100 and 1000 steps (:meth:`FootstepPlan.straight_walk`: step 0.1 m, width 0.078 m,
-  step duration 1.5 s with a 0.2 s double support, 0.5 s initial and 1.0 s final rest; linear
+  step duration 1.5 s with a 0.2 s double support, 1.0 s initial and 1.0 s final rest; linear
   ZMP transfer) at dt = 5 ms and 50 ms, offline (``generate(ref, model)``) and online
   (``generate(ref, model, online=True)``), on the LIPM with H = 0.313 m (seed paper Sec. II-C);
 * ``linear_mpc`` online per solve (one QP per tick) at horizons 16, 32 and 64 samples, on the
@@ -215,6 +215,13 @@ def cases(generators: Sequence[str], walks: Sequence[int], quick: bool) -> list[
     return out
 
 
+#: The plan's default initial and final rest [s], as the walks use them.
+_REST = (
+    FootstepPlan.__dataclass_fields__["initial_rest"].default,
+    FootstepPlan.__dataclass_fields__["final_rest"].default,
+)
+
+
 def _load() -> str:
     try:
         return ", ".join(f"{x:.2f}" for x in os.getloadavg())
@@ -361,8 +368,9 @@ def run(
             *(f"- {k}: {v}" for k, v in info.items()),
             "",
             f"Walks: `FootstepPlan.straight_walk(n, {STEP_LENGTH}, {STEP_WIDTH}, {STEP_DURATION}, "
-            f"{DSP_DURATION})` (step 0.1 m, width 0.078 m, step 1.5 s with 0.2 s double support, "
-            f"0.5 s + 1.0 s rest), linear ZMP transfer, LIPM H = {COM_HEIGHT} m, default generator "
+            f"{DSP_DURATION})` (step {STEP_LENGTH} m, width {STEP_WIDTH} m, step {STEP_DURATION} s "
+            f"with {DSP_DURATION} s double support, the plan's default {_REST[0]:g} s + {_REST[1]:g} "
+            f"s rest), linear ZMP transfer, LIPM H = {COM_HEIGHT} m, default generator "
             f"parameters. MPC horizons: online on the {MPC_WALK}-step walk at dt = "
             f"{MPC_DT * 1e3:g} ms with the MPC's default period; `per_solve_us` = compute time / "
             "number of QP solves (one per MPC period).",
