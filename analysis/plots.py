@@ -155,8 +155,10 @@ def metric_panels(
                        color=f"C{gi % 10}", label=gen, capsize=2)  # fmt: skip
             ax.set_title(title)
             ax.set_xticks(x)
-            ax.set_xticklabels([t if len(shapes) == 1 else f"{t}\n{s}" for t, s in groups])
+            labels = [t if len(shapes) == 1 else f"{t} ({s})" for t, s in groups]
+            ax.set_xticklabels(labels, rotation=35, ha="right", rotation_mode="anchor")
         for ax in list(axes.flat)[n:]:
             ax.set_visible(False)
-        axes.flat[0].legend(loc="best")
+        handles, names = axes.flat[0].get_legend_handles_labels()
+        fig.legend(handles, names, loc="outside upper center", ncols=len(gens))
     return _save(fig, Path(out) / "metrics.png")
