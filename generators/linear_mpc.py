@@ -326,6 +326,23 @@ class LinearMPC(PatternGenerator):
         )
 
 
+def padded_halfspaces(
+    halfspaces: list[tuple[np.ndarray, np.ndarray]], rows: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """Every polygon's own edges ``A p <= b`` padded to ``rows`` rows by repeating its last edge,
+    so all samples have the same row count (and the QP matrix the same sparsity).
+
+    Returns ``(A, b)`` of shapes (n_polygons, rows, 2) and (n_polygons, rows).
+    """
+    A = np.empty((len(halfspaces), rows, 2))
+    b = np.empty((len(halfspaces), rows))
+    for i, (a_i, b_i) in enumerate(halfspaces):
+        pad = rows - a_i.shape[0]
+        A[i] = np.vstack([a_i, np.repeat(a_i[-1:], pad, axis=0)])
+        b[i] = np.concatenate([b_i, np.repeat(b_i[-1:], pad)])
+    return A, b
+
+
 #: Largest horizon solved by OSQP in the condensed form (:class:`_CondensedQP`); longer horizons
 #: use the sparse form (:class:`_SparseQP`), whose cost grows like N instead of N^2. At N = 64
 #: a condensed iteration costs ~80 us against ~30 us sparse (``docs/generators/linear_mpc.md``).
@@ -418,12 +435,7 @@ class _CondensedQP:
             self.dirs = dirs
             self.polyb = np.array([support_bounds(v, dirs) for v in reference.polygons])
         else:
-            self.polyA = np.empty((len(hs), E, 2))
-            self.polyb = np.empty((len(hs), E))
-            for i, (a, b) in enumerate(hs):
-                pad = E - a.shape[0]
-                self.polyA[i] = np.vstack([a, np.repeat(a[-1:], pad, axis=0)])
-                self.polyb[i] = np.concatenate([b, np.repeat(b[-1:], pad)])
+            self.polyA, self.polyb = padded_halfspaces(hs, E)
         self.R = R = self.polyb.shape[1]  # rows per constrained sample
         # Polygon of each constrained sample k + offsets[j]; the final one beyond the end.
         self.offsets = np.concatenate([np.arange(1, N + 1) * m, np.arange(1, m)])
@@ -540,12 +552,7 @@ class _SparseQP:
             axes = dirs != 0.0
             E = len(dirs)
         else:
-            self.polyA = np.empty((len(hs), E, 2))
-            self.polyb = np.empty((len(hs), E))
-            for i, (a, b) in enumerate(hs):
-                pad = E - a.shape[0]
-                self.polyA[i] = np.vstack([a, np.repeat(a[-1:], pad, axis=0)])
-                self.polyb[i] = np.concatenate([b, np.repeat(b[-1:], pad)])
+            self.polyA, self.polyb = padded_halfspaces(hs, E)
             axes = np.ones((E, 2), dtype=bool)
         self.E = E
         self.offsets = np.concatenate([np.arange(1, N + 1) * m, np.arange(1, m)])

@@ -10,6 +10,7 @@ from zmpbench.errors import (
     PlanError,
     SolverError,
     UnknownGeneratorError,
+    UnknownNameError,
     ValidationError,
     ZmpBenchError,
 )
@@ -43,6 +44,7 @@ __all__ = [
     "SolverError",
     "Trajectory",
     "UnknownGeneratorError",
+    "UnknownNameError",
     "ValidationError",
     "ZmpBenchError",
     "ZmpReference",

@@ -28,7 +28,7 @@ from functools import partial
 from pathlib import Path
 from typing import Any
 
-from zmpbench.errors import UnknownGeneratorError, ValidationError, ZmpBenchError
+from zmpbench.errors import UnknownGeneratorError, UnknownNameError, ValidationError, ZmpBenchError
 
 EXIT_OK, EXIT_FAILURE, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
 PLAN_OPTIONS = {
@@ -554,7 +554,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     }
     try:
         return commands[args.command]()
-    except (ValidationError, UnknownGeneratorError, UsageError) as exc:
+    except (ValidationError, UnknownNameError, UsageError) as exc:
         print(f"zmpbench {args.command}: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:

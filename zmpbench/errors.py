@@ -46,21 +46,31 @@ class ParameterError(ValidationError):
     """A generator (or other component) was given an unknown or out-of-range parameter."""
 
 
-class UnknownGeneratorError(ZmpBenchError, KeyError):
-    """No generator is registered under the requested name.
+class UnknownNameError(ZmpBenchError, KeyError):
+    """Nothing of this kind is registered under the requested name.
 
     Attributes:
         name: the requested name.
         known: the registered names.
     """
 
+    kind: str = "name"
+
     def __init__(self, name: str, known: list[str]) -> None:
         self.name = name
         self.known = list(known)
-        super().__init__(f"unknown generator {name!r}; known generators: {', '.join(self.known)}")
+        super().__init__(
+            f"unknown {self.kind} {name!r}; known {self.kind}s: {', '.join(self.known)}"
+        )
 
     def __str__(self) -> str:  # KeyError would quote the whole message
         return str(self.args[0])
+
+
+class UnknownGeneratorError(UnknownNameError):
+    """No generator is registered under the requested name."""
+
+    kind = "generator"
 
 
 class SolverError(ZmpBenchError):

@@ -208,3 +208,26 @@ def test_sparse_warm_start_gives_the_cold_start_walk(monkeypatch):
     cold = LinearMPC(zmp_weight=100.0, horizon=N).generate(ref, LIPM(H))
     np.testing.assert_allclose(warm.com, cold.com, atol=1e-4)
     assert _margins(warm).min() < 1e-3  # the polygon constraints were active
+
+
+def test_turning_walk_uses_per_edge_rows_and_stays_in_polygon():
+    """A turning walk has more distinct edge directions than fixed rows can take, so the QP falls
+    back to each polygon's own (padded) edges; the model ZMP still stays inside every polygon."""
+    import generators.linear_mpc as lm
+    from zmpbench import Footstep
+    from zmpbench.reference import polygon_halfspaces
+
+    steps = [Footstep("right", (0.0, -0.039, 0.0)), Footstep("left", (0.0, 0.039, 0.0))]
+    for k in range(1, 6):
+        yaw = np.radians(12.0 * k)
+        side = -1.0 if k % 2 else 1.0
+        foot = "right" if k % 2 else "left"
+        c = np.array([0.07 * k, 0.0]) + side * 0.039 * np.array([-np.sin(yaw), np.cos(yaw)])
+        steps.append(Footstep(foot, (c[0], c[1], 0.0), yaw=float(yaw)))
+    plan = FootstepPlan(steps, (0.8,) * 5, (0.2,) * 6, initial_rest=0.5, final_rest=1.5)
+    ref = zmp_reference(plan, 0.02)
+    hs = [polygon_halfspaces(p) for p in ref.polygons]
+    dirs = lm.distinct_directions(np.vstack([a for a, _ in hs]))
+    assert len(dirs) > 2 * max(a.shape[0] for a, _ in hs)  # the fallback is what runs
+    tr = LinearMPC(zmp_weight=1e4).generate(ref, LIPM(H))
+    assert _margins(tr).min() > -1e-5

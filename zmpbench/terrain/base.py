@@ -24,7 +24,7 @@ has a *negative* pitch.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -32,7 +32,7 @@ import numpy as np
 import pybullet as p
 
 from zmpbench.checks import finite_vector, positive
-from zmpbench.errors import ParameterError, ZmpBenchError
+from zmpbench.errors import ParameterError, UnknownNameError
 from zmpbench.frames import rpy_matrix
 
 
@@ -40,21 +40,10 @@ class TerrainError(ParameterError):
     """A terrain parameter is out of range (negative height, unreachable slope, short tread...)."""
 
 
-class UnknownTerrainError(ZmpBenchError, KeyError):
-    """No terrain is registered under the requested name.
+class UnknownTerrainError(UnknownNameError):
+    """No terrain is registered under the requested name (``name``, ``known`` as attributes)."""
 
-    Attributes:
-        name: the requested name.
-        known: the registered names.
-    """
-
-    def __init__(self, name: str, known: Sequence[str]) -> None:
-        self.name = name
-        self.known = list(known)
-        super().__init__(f"unknown terrain {name!r}; known terrains: {', '.join(self.known)}")
-
-    def __str__(self) -> str:  # KeyError would quote the whole message
-        return str(self.args[0])
+    kind = "terrain"
 
 
 #: Default colours (RGBA) of the rendered geometry.
