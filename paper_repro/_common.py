@@ -56,7 +56,8 @@ def parse_args(argv: Sequence[str] | None, description: str) -> argparse.Namespa
 
 
 def save_figure(fig: Figure, data: Mapping[str, Any], out: Path, name: str) -> list[Path]:
-    """Write ``out/name.png``, ``out/name.svg`` and ``out/name.json`` atomically; close ``fig``."""
+    """Write ``out/name.png``, ``out/name.svg`` and ``out/name.json`` atomically, print each path
+    written, close ``fig``; return the paths."""
     out = Path(out)
     paths = []
     for ext, meta in (("png", {"Software": None}), ("svg", {"Date": None})):
@@ -67,6 +68,8 @@ def save_figure(fig: Figure, data: Mapping[str, Any], out: Path, name: str) -> l
     plt.close(fig)
     text = json.dumps(data, indent=1, allow_nan=False) + "\n"
     paths.append(atomic_write_text(out / f"{name}.json", text))
+    for path in paths:
+        print(path)
     return paths
 
 

@@ -150,10 +150,7 @@ def main(argv: Sequence[str] | None = None) -> list[Path]:
         f"Fig. 10 (seed paper): HOAP-2 (PyBullet) on stairs, {args.generator}, "
         f"step 1.5 s, $T_s$ = {PAPER_GENERATOR_DT_S * 1e3:g} ms, one footstep per tread",
     )
-    paths = save_figure(fig, data, args.out, NAME)
-    for path in paths:
-        print(path)
-    return paths
+    return save_figure(fig, data, args.out, NAME)
 
 
 if __name__ == "__main__":

@@ -34,10 +34,7 @@ def main(argv: Sequence[str] | None = None) -> list[Path]:
         f"Fig. 11 (seed paper): HOAP-2 (PyBullet) on a transitional upslope, {args.generator}, "
         f"step 1.5 s, $T_s$ = {PAPER_GENERATOR_DT_S * 1e3:g} ms",
     )
-    paths = save_figure(fig, dict(s, figure=NAME), args.out, NAME)
-    for path in paths:
-        print(path)
-    return paths
+    return save_figure(fig, dict(s, figure=NAME), args.out, NAME)
 
 
 if __name__ == "__main__":

@@ -30,10 +30,7 @@ def main(argv: Sequence[str] | None = None) -> list[Path]:
         f"max |acc| = {m['max_abs_acc_m_s2']:.3g} m/s$^2$"
     )
     fig = draw_response(resp, title, note, note_at_top=False)
-    paths = save_figure(fig, resp.to_json(), args.out, NAME)
-    for path in paths:
-        print(path)
-    return paths
+    return save_figure(fig, resp.to_json(), args.out, NAME)
 
 
 if __name__ == "__main__":

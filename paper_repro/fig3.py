@@ -34,10 +34,7 @@ def main(argv: Sequence[str] | None = None) -> list[Path]:
         f"peak CoM speed = {m['peak_com_speed_m_s']:.3g} m/s"
     )
     fig = draw_response(resp, title, note, jerk_bound=p["design_max_jerk_m_s3"])
-    paths = save_figure(fig, resp.to_json(), args.out, NAME)
-    for path in paths:
-        print(path)
-    return paths
+    return save_figure(fig, resp.to_json(), args.out, NAME)
 
 
 if __name__ == "__main__":

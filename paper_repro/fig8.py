@@ -94,10 +94,7 @@ def main(argv: Sequence[str] | None = None) -> list[Path]:
         "bounds_x_m": np.round(bounds[k, 0], 6).tolist(),
         "bounds_y_m": np.round(bounds[k, 1], 6).tolist(),
     }
-    paths = save_figure(fig, data, args.out, NAME)
-    for path in paths:
-        print(path)
-    return paths
+    return save_figure(fig, data, args.out, NAME)
 
 
 if __name__ == "__main__":

@@ -123,10 +123,7 @@ def main(argv: Sequence[str] | None = None) -> list[Path]:
         "planned_com_x_m": np.round(traj.com[:, 0], 7).tolist(),
         "planned_jerk_x_m_s3": np.round(traj.com_jerk[:, 0], 4).tolist(),
     }
-    paths = save_figure(fig, data, args.out, NAME)
-    for path in paths:
-        print(path)
-    return paths
+    return save_figure(fig, data, args.out, NAME)
 
 
 if __name__ == "__main__":
