@@ -73,6 +73,22 @@ def test_unreachable_plan_is_reported_not_raised():
     assert res.times[-1] <= res.time_of_fall + 1e-9
 
 
+def test_controller_options_reach_the_controller_and_unknown_ones_are_refused():
+    """``controller_options`` set WalkingController keywords (recorded in the settings); a name
+    the controller does not take, or one simulate_walk sets itself, raises naming it."""
+    res = simulate_walk(
+        short_plan(1), "convolution_sum", max_time=0.05,
+        controller_options={"heel_off_share": 0.05, "swing_toe_pitch_deg": 20.0},
+    )  # fmt: skip
+    assert res.settings["heel_off_share"] == 0.05
+    assert res.settings["swing_toe_pitch_deg"] == pytest.approx(20.0)
+    for bad in ({"heel_of_share": 0.1}, {"physics_dt": 0.002}):
+        with pytest.raises(
+            zmpbench.ParameterError, match=rf"controller_options\['{next(iter(bad))}'\]"
+        ):
+            simulate_walk(short_plan(1), "convolution_sum", controller_options=bad)
+
+
 def test_determinism():
     """Same plan, parameters and seed: identical arrays on two runs (sensor noise on)."""
     kw = dict(max_time=0.8, sensor_noise_n=0.05, seed=3)

@@ -89,13 +89,13 @@ def _slope_pair(deg: float) -> tuple[Footstep, Footstep]:
 def test_slope_limits_are_the_reach_check():
     """MAX_SLOPE_UP_DEG / MAX_SLOPE_DOWN_DEG are where pair_reachable (0.1 m footsteps on a
     uniform slope) starts failing: reachable at the limit, not 0.5 deg beyond, for the reasons
-    the terrain errors give (an ankle pitch limit up, the front leg reach down)."""
+    the terrain errors give (the rear leg's reach up, the front leg's down)."""
     assert pair_reachable(*_slope_pair(MAX_SLOPE_UP_DEG)) is None
     why = pair_reachable(*_slope_pair(MAX_SLOPE_UP_DEG + 0.5))
-    assert why is not None and "ankle_pitch" in why
+    assert why is not None and "reach" in why and "phase 0.8" in why
     assert pair_reachable(*_slope_pair(-MAX_SLOPE_DOWN_DEG)) is None
     why = pair_reachable(*_slope_pair(-MAX_SLOPE_DOWN_DEG - 0.5))
-    assert why is not None and "reach" in why
+    assert why is not None and "reach" in why and "phase 0.2" in why
 
 
 def test_unreachable_stairs_raise_naming_the_pair():
@@ -115,3 +115,20 @@ def test_planner_parameters_checked():
         plan_footsteps(t, 3, step_length=0.0)
     with pytest.raises(TerrainError, match="first_swing"):
         plan_footsteps(t, 3, first_swing="middle")
+
+
+@pytest.mark.parametrize(
+    ("name", "params"),
+    [("stairs_up", {}), ("stairs_down", {}), ("slope_up", {"angle_deg": 10.0}),
+     ("slope_down", {"angle_deg": 10.0}), ("slope_transition", {})],
+)  # fmt: skip
+def test_the_closing_step_is_level(name, params):
+    """The walk ends with the feet side by side on one level, and the closing step starts from
+    that level too (an extra step on the last face comes first when needed): no closing step
+    climbs or descends."""
+    steps = plan_footsteps(get_terrain(name, **params))
+    a, b, c = steps[-3], steps[-2], steps[-1]
+    assert c.foot == a.foot and c.position[0] == pytest.approx(b.position[0], abs=1e-12)
+    for s in (a, c):
+        assert s.position[2] == pytest.approx(b.position[2], abs=1e-9)
+        assert (s.roll, s.pitch) == pytest.approx((b.roll, b.pitch), abs=1e-9)

@@ -161,7 +161,7 @@ def test_unknown_terrain_lists_the_known_ones():
         (
             "slope_up",
             {"angle_deg": 25.0},
-            rf"angle_deg = 25\.0 .*upslope <= {MAX_SLOPE_UP_DEG} deg.*-60 deg",
+            rf"angle_deg = 25\.0 .*upslope <= {MAX_SLOPE_UP_DEG} deg.*rear leg cannot reach",
         ),
         (
             "slope_down",
@@ -171,7 +171,7 @@ def test_unknown_terrain_lists_the_known_ones():
         (
             "slope_transition",
             {"angles_deg": (5, 10, 21)},
-            r"angles_deg\[2\] = 21 .*upslope <= 19\.5",
+            rf"angles_deg\[2\] = 21 .*upslope <= {MAX_SLOPE_UP_DEG}",
         ),
         ("slope_up", {"angle_deg": -5.0}, r"angle_deg = -5\.0 .*>= 0 deg.*slope_down"),
         ("stairs_up", {"n_steps": 0}, r"n_steps = 0"),

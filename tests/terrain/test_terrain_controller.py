@@ -84,10 +84,19 @@ def test_ankles_at_landing_match_the_surface_normal(name, params):
         np.testing.assert_allclose(centre, dst.position, atol=1e-6)
 
 
+def _lift_off_pose(c, j):
+    """Swing ``j``'s commanded sole-centre pose (world) at the IK knot of its lift-off (the one
+    :meth:`WalkingController.initial_state_fk` reads)."""
+    k = int(round(float(c.phase_times[2 * j + 2]) / c.ik_dt))
+    pos, rot = c.feet_poses(c.knot_times[k : k + 1])[c.plan.footsteps[j + 2].foot]
+    return pos[0], rot[0]
+
+
 @pytest.mark.parametrize(("name", "params"), TERRAINS, ids=IDS)
 def test_fig6_chart_initial_swing_foot_from_fk(name, params):
     """Fig. 6 chart: the swing foot's pose at lift-off by FK in the support foot's F, rotated into
-    T, is the planned lift-off footstep in T (1e-6 m, 1e-6 rad); its CoM from FK is within 15 mm
+    T, is the commanded lift-off pose in T (1e-6 m, 1e-6 rad): the planned footstep, or for a
+    swing up that footstep pitched heel-up about its front pads; its CoM from FK is within 15 mm
     of the target (the fixed-offset pelvis of the paper's chart ignores the legs' motion)."""
     c = _ctrl(name, params)
     frames = c.segment_frames()
@@ -98,11 +107,13 @@ def test_fig6_chart_initial_swing_foot_from_fk(name, params):
         pos, rot, com = c.initial_state_fk(j)
         frame = frames[j][2]
         src = c.plan.footsteps[j]
-        np.testing.assert_allclose(pos, frame.from_world(np.asarray(src.position)), atol=1e-6)
-        np.testing.assert_allclose(
-            rot, frame.rotation_from_world(foot_frame(src).rotation), atol=1e-6
-        )
         t_lift = float(c.phase_times[2 * j + 2])
+        p_lift, r_lift = _lift_off_pose(c, j)
+        if not c.is_swing_up(j):
+            np.testing.assert_allclose(p_lift, src.position, atol=1e-6)
+            np.testing.assert_allclose(r_lift, foot_frame(src).rotation, atol=1e-6)
+        np.testing.assert_allclose(pos, frame.from_world(p_lift), atol=1e-6)
+        np.testing.assert_allclose(rot, frame.rotation_from_world(r_lift), atol=1e-6)
         target = frame.from_world(c.com_spline(t_lift))
         assert np.linalg.norm(com - target) < 0.015
         checked += 1
@@ -149,6 +160,32 @@ def test_com_height_schedule_rule():
     assert np.max(np.abs(v[ends])) < 1e-3
     flat = terrain_plan(get_terrain("flat"), n_steps=4)
     assert np.all(com_height_schedule(flat, tt) == 0.0)
+
+
+def test_com_lift_of_swings_up_is_a_sin2_bump_over_their_single_support():
+    """``up_lift`` adds ``lift sin^2`` over the single support of each swing up (its peak at
+    mid-SSP, zero with zero slope at lift-off and landing) and nothing anywhere else."""
+    t_ = get_terrain("stairs_up", n_steps=3)
+    plan = terrain_plan(t_)
+    b = plan.phase_times()
+    z = [f.position[2] for f in plan.footsteps]
+    tt = np.linspace(0.0, plan.duration, 40001)
+    extra = com_height_schedule(plan, tt, up_lift=0.015) - com_height_schedule(plan, tt)
+    expected = np.zeros_like(tt)
+    ups = 0
+    for j in range(plan.n_swings):
+        if z[j + 2] > z[j] + 1e-9:
+            ups += 1
+            t0, t1 = b[2 * j + 2], b[2 * j + 3]
+            m = (tt >= t0) & (tt <= t1)
+            expected[m] = 0.015 * np.sin(np.pi * (tt[m] - t0) / (t1 - t0)) ** 2
+            mid = com_height_schedule(plan, np.array([0.5 * (t0 + t1)]), up_lift=0.015)
+            plain = com_height_schedule(plan, np.array([0.5 * (t0 + t1)]))
+            assert mid[0] - plain[0] == pytest.approx(0.015, abs=1e-12)
+    assert ups >= 3
+    np.testing.assert_allclose(extra, expected, atol=1e-12)
+    with pytest.raises(zmpbench.ParameterError, match=r"swing_up_com_lift = 0\.1 "):
+        com_height_schedule(plan, tt, up_lift=0.1)
 
 
 def test_vertical_zmp_error_vanishes_on_flat_ground():
@@ -222,3 +259,114 @@ def test_flat_terrain_walk_plan_equals_the_plane_plan():
     a = WalkingController(plan, "convolution_sum")
     b = WalkingController(plan, "convolution_sum", terrain=get_terrain("flat"))
     np.testing.assert_array_equal(a.knot_q, b.knot_q)
+
+
+# -- swings up: heel-off before lift-off, toe-down pitch, early rise --------------------------------
+def _pitch_from(rot_ref: np.ndarray, rot: np.ndarray) -> float:
+    """Toe-down angle [rad] of ``rot`` relative to ``rot_ref`` about the sole's y axis."""
+    x = rot_ref.T @ rot[:, 0]
+    return float(np.arctan2(-x[2], x[0]))
+
+
+@pytest.mark.parametrize(
+    ("name", "params"),
+    [("stairs_up", {"n_steps": 3}), ("slope_up", {"angle_deg": 15.0, "length": 0.4})],
+)
+def test_heel_off_pivots_about_the_front_pads_before_lift_off(name, params):
+    """Before each swing up the rear foot lifts its heel: from ``heel_off_share`` of the swing's
+    duration before lift-off its front pads' line stays on the footstep (1e-12 m) while the sole
+    pitches toe-down, monotonically, from 0; before that the foot is exactly at its footstep.
+    Swings that are not up have no heel-off."""
+    from zmpbench.robots.hoap2.params import SENSOR_OFFSETS_M
+
+    c = _ctrl(name, params)
+    b = c.phase_times
+    pads = np.array([SENSOR_OFFSETS_M[0][0], 0.0, 0.0])
+    ups = 0
+    for j in range(c.plan.n_swings):
+        src = c.plan.footsteps[j]
+        t_lift, t_land = float(b[2 * j + 2]), float(b[2 * j + 3])
+        t0 = t_lift - c.heel_off_share * (t_land - t_lift)
+        t = np.linspace(t0 - 0.05, t_lift, 201)
+        pos, rot = c.feet_poses(t)[src.foot]
+        r_src = foot_frame(src).rotation
+        pitch = np.array([_pitch_from(r_src, r) for r in rot])
+        before = t <= t0
+        np.testing.assert_allclose(pos[before], np.broadcast_to(src.position, pos[before].shape),
+                                   atol=1e-12)  # fmt: skip
+        assert np.all(np.abs(pitch[before]) < 1e-12)
+        if not c.is_swing_up(j):
+            assert np.all(np.abs(pitch) < 1e-12)
+            continue
+        ups += 1
+        pivot = pos + np.einsum("nij,j->ni", rot, pads)
+        np.testing.assert_allclose(pivot, np.broadcast_to(src.position + r_src @ pads, pos.shape),
+                                   atol=1e-12)  # fmt: skip
+        assert np.all(np.diff(pitch[~before]) >= -1e-12) and pitch[-1] > np.radians(1.0)
+    assert ups >= 2
+
+
+@pytest.mark.parametrize(
+    ("name", "params"),
+    [("stairs_up", {"n_steps": 3}), ("slope_up", {"angle_deg": 15.0, "length": 0.4})],
+)
+def test_swing_up_sole_pitch_from_the_horizontal_peaks_at_the_stated_angle(name, params):
+    """At ``swing_toe_peak`` of a swing up the sole is ``swing_toe_pitch_deg`` toe-down from the
+    horizontal (whatever the slope); from ``swing_toe_end`` on it has the plain swing's
+    orientation (the landing footstep's at landing); the swing reaches its landing height by
+    ``swing_rise_end`` (plus the clearance bump)."""
+    c = _ctrl(name, params)
+    b = c.phase_times
+    for j in range(c.plan.n_swings):
+        if not c.is_swing_up(j):
+            continue
+        dst = c.plan.footsteps[j + 2]
+        t_lift, t_land = float(b[2 * j + 2]), float(b[2 * j + 3])
+
+        def at(u, t_lift=t_lift, t_land=t_land, foot=dst.foot):
+            return c.feet_poses(np.array([t_lift + u * (t_land - t_lift)]))[foot]
+
+        _, rot = at(c.swing_toe_peak)
+        x = rot[0][:, 0]
+        assert np.degrees(np.arctan2(-x[2], np.hypot(x[0], x[1]))) == pytest.approx(28.0, abs=1e-9)
+        pos, rot = at(1.0 - 1e-9)
+        np.testing.assert_allclose(rot[0], foot_frame(dst).rotation, atol=1e-6)
+        np.testing.assert_allclose(pos[0], dst.position, atol=1e-6)
+        h, _ = c.swing_shapes[j]
+        for u in (c.swing_rise_end, 0.6, 0.8):
+            pos, rot = at(u)
+            if u >= c.swing_toe_end:
+                pivot_free = pos[0]
+            else:  # undo the pitch about the pads to get the path point
+                th = c.toe_off_profile(j, np.array([u]))
+                pivot_free, _ = swing.pitch_about(pos, rot, -th, 0.04)
+                pivot_free = pivot_free[0]
+            bump = h * swing.clearance(u)[0][0]
+            assert pivot_free[2] - bump == pytest.approx(dst.position[2], abs=1e-9)
+
+
+@pytest.mark.parametrize(
+    ("name", "params"),
+    [
+        ("stairs_up", {}),
+        ("stairs_down", {}),
+        ("slope_up", {"angle_deg": 15.0}),
+        ("slope_down", {"angle_deg": 15.0}),
+        ("slope_transition", {}),
+    ],
+)
+def test_the_legs_reach_every_target_of_the_paper_terrains(name, params):
+    """Over the whole walk of each of the paper's terrains (defaults: 6 treads, 0.8 m slopes) the
+    leg IK finds every target within the joint limits: the plan does not stop (it did on the
+    stairs up, the 15 deg upslope and the transition before the heel-off and early rise)."""
+    t = get_terrain(name, **params)
+    c = WalkingController(terrain_plan(t), "convolution_sum", terrain=t)
+    assert c.ik_error is None, c.ik_error
+    assert c.end_time == pytest.approx(float(c.phase_times[-1]), abs=c.ik_dt)
+
+
+def test_a_heel_off_longer_than_the_double_support_is_refused():
+    """heel_off_share must fit each swing up's heel-off in the double support before it."""
+    t = get_terrain("stairs_up", n_steps=2)
+    with pytest.raises(zmpbench.ParameterError, match=r"heel_off_share = 0\.5 .*double support"):
+        WalkingController(terrain_plan(t), "convolution_sum", terrain=t, heel_off_share=0.5)

@@ -34,15 +34,17 @@ On uneven terrain (``terrain=``, :mod:`zmpbench.terrain`) three things change, a
 none of them does anything:
 
 * **CoM height** (:func:`com_height_schedule`): in double support ``j`` the CoM target is ``H``
-  above the *lower* of the two feet plus ``com_rise_fraction`` (default 0.25) of their height
+  above the *lower* of the two feet plus ``com_rise_fraction`` (default 0.35) of their height
   difference, constant; during single support it passes to the next double support's level by a
   quintic ``10u^3 - 15u^4 + 6u^5`` over the first ``com_blend_share`` (default all) of the SSP
   (zero vertical speed and acceleration at both ends). Why: at lift-off the CoM is 0.80-0.84 of
   the way to the new support foot; with the CoM ``H`` above that foot the rear leg cannot reach
   its own (hip-ankle distance > 0.2 m) on 30 mm / 125 mm stairs or a 10 deg upslope, and going
   down the rear ankle passes -60 deg; fractions 0.15-0.35 keep every static double support of
-  the paper's terrains reachable (:func:`zmpbench.terrain.footsteps.pair_reachable`), 0.25 is the
-  middle. Its effect on the ZMP is measured by :meth:`WalkingController.vertical_zmp_error`.
+  the paper's terrains reachable (:func:`zmpbench.terrain.footsteps.pair_reachable`). With the
+  heel-off below, 0.35 leaves the most room over whole walks (a 0.25 gave the swing leg's ankle
+  roll 0.1 deg less on the stairs and slopes). Its effect on the ZMP is measured by
+  :meth:`WalkingController.vertical_zmp_error`.
 * **Swing foot** (:func:`zmpbench.sim.swing.terrain_swing_positions`, :attr:`swing_shapes`): a
   swing that is not level (different heights or tilts at its ends, or terrain under its path
   above the lift-off height) travels from lift-off to landing over ``[w0, 1 - w1]`` of the swing
@@ -55,11 +57,38 @@ none of them does anything:
   rear foot back while the CoM moves on, and its ankle passes -60 deg. The bump ``h`` starts at
   ``swing_height`` and grows by 5 mm until the sole's lowest point stays at least half the
   nominal bump above the terrain over phases 0.1-0.9. Ankle roll and pitch go sinusoidally (over
-  the travel) from lift-off to the landing footstep's (the terrain's gradient there), plus a
-  toe-down pitch ``swing_toe_pitch_deg`` (10 deg) times :func:`toe_bump` (peak at 30 % of the
-  swing, zero with zero slope at both ends): with the sole level, the rear foot rising behind the
-  hip takes its ankle past the -60 deg dorsiflexion limit on the paper's stairs and slopes. A
-  level swing is exactly the flat-ground raised cosine.
+  the travel) from lift-off to the landing footstep's (the terrain's gradient there). A level
+  swing is exactly the flat-ground raised cosine.
+* **Swing up: heel-off and early rise** (a swing landing higher than it lifts off: stairs up,
+  upslopes). Without them the rear leg runs out of range on 30 mm / 125 mm stairs and the 15 deg
+  upslope (over the whole walk, limits ignored: ankle pitch -77 deg against -60, hip pitch -87
+  against -81, ankle roll 27 against 24, reach 2.5 mm short), because the rear foot rises
+  *behind* the hip with its sole level (or toe up, on a slope) and the swing leg folds under a
+  clearance bump grown to 60-85 mm. So, as human climbers do:
+
+  - the foot pitches toe-down about its front pads (:func:`swing.pitch_about`, the pads stay
+    put), heel up, by a C1 bump (:func:`swing.toe_off_bump`) that starts ``heel_off_share``
+    (0.1) of the swing's duration *before lift-off* (in the double support, when the ZMP is
+    already on the front foot), peaks at ``swing_toe_peak`` (0.28) of the swing with the sole
+    ``swing_toe_pitch_deg`` (28 deg) toe-down from the horizontal, and is gone by
+    ``swing_toe_end`` (0.7), before the landing orientation is approached;
+  - the vertical travel is done by ``swing_rise_end`` (0.45) of the swing
+    (:func:`swing.terrain_swing_positions`), so the clearance bump stays at ``swing_height``;
+  - the CoM rises ``swing_up_com_lift`` (15 mm) more during the single support, ``sin^2`` over
+    it (:func:`com_height_schedule`), so the swing leg folds less.
+
+  Why these numbers: without the CoM lift, 28 deg at a 0.28 peak is the only toe pitch that
+  leaves every joint in range over whole walks of the stairs up, the 15 deg upslope and the
+  transition, by 0.06-0.1 deg on the swing leg's ankle roll (24 deg: the sole pitched toe-down
+  under a folded leg leaning sideways over the stance foot), and a transition of 0.15 m slopes
+  still fails by 1.4 deg; 30 deg at 0.25 leaves the ankle pitch 0.6 deg short on the stairs,
+  26 deg at 0.25 the ankle roll on the slopes. A CoM lift of 10 mm leaves every joint of those
+  walks, of 7.5 mm rough tiles and of the downward terrains 0.57 deg or more in range, 15 mm
+  1.1 deg or more on the swings up (more does not help: the stance legs limit then). Measured
+  walks are in ``docs/terrain.md``.
+* **Swing down** keeps the sole's toe-down pitch of 10 deg (:data:`DOWN_SWING_TOE_PITCH_DEG`)
+  times :func:`toe_bump` (peak at 30 % of the swing, zero at both ends, about the sole centre):
+  the rear foot leaving a higher tread or a slope passes -60 deg otherwise.
 * **Fig. 6 chart** (:meth:`WalkingController.initial_state_fk`): the step's initial swing foot and
   CoM from forward kinematics of the commanded legs, in the support foot's F frame, rotated into T.
 
@@ -87,7 +116,12 @@ from zmpbench.plan import FootstepPlan
 from zmpbench.reference import ZmpReference, zmp_reference
 from zmpbench.registry import get_generator
 from zmpbench.robots.hoap2 import kinematics as kin
-from zmpbench.robots.hoap2.params import SOLE_CENTRE_AHEAD_M, leg_joint_names, walk_pose
+from zmpbench.robots.hoap2.params import (
+    SENSOR_OFFSETS_M,
+    SOLE_CENTRE_AHEAD_M,
+    leg_joint_names,
+    walk_pose,
+)
 from zmpbench.sim import swing
 from zmpbench.trajectory import Trajectory
 
@@ -97,16 +131,31 @@ FEET = ("left", "right")
 PELVIS_MODES = ("fixed_offset", "com_feedback")
 #: Share of the feet's height difference the CoM target has risen in double support (module
 #: docstring): 0 = H above the lower foot, 1 = above the higher.
-DEFAULT_COM_RISE_FRACTION = 0.25
+DEFAULT_COM_RISE_FRACTION = 0.35
+#: CoM lift [m] added during the single support of a swing up, peaking at mid-swing (module
+#: docstring).
+DEFAULT_SWING_UP_COM_LIFT_M = 0.015
 #: Share of the single support (from lift-off) over which the CoM passes to the next level.
 DEFAULT_COM_BLEND_SHARE = 1.0
 #: Shares of the swing without horizontal motion after lift-off (when the sole passes over an
 #: edge up: toe clearance) and before landing (an edge down: heel clearance).
 DEFAULT_SWING_WINDOW = (0.1, 0.2)
-#: Toe-down pitch added to a non-level swing at mid-swing [deg] (module docstring).
-DEFAULT_SWING_TOE_PITCH_DEG = 10.0
+#: Toe-down pitch of the sole from the horizontal at the peak of a swing up [deg] (module
+#: docstring).
+DEFAULT_SWING_TOE_PITCH_DEG = 28.0
 #: Swing phase at which that pitch peaks.
-DEFAULT_SWING_TOE_PEAK = 0.3
+DEFAULT_SWING_TOE_PEAK = 0.28
+#: Swing phase by which that pitch is gone.
+DEFAULT_SWING_TOE_END = 0.7
+#: How long before lift-off the heel of a swing up starts to rise, as a share of the swing's
+#: duration.
+DEFAULT_HEEL_OFF_SHARE = 0.1
+#: Swing phase by which a swing up has done its vertical travel.
+DEFAULT_SWING_RISE_END = 0.45
+#: Toe-down pitch added to a swing down or across at 30 % of the swing [deg] (module docstring).
+DOWN_SWING_TOE_PITCH_DEG = 10.0
+#: The pivot of the heel-off: the front sensor pads' line, ahead of the sole centre [m].
+TOE_PIVOT_AHEAD_M = SENSOR_OFFSETS_M[0][0]
 #: Most the controller raises a swing's clearance bump above ``swing_height`` [m].
 MAX_EXTRA_SWING_M = 0.1
 #: A rise of the terrain under the sole's path by more than this between samples 2 mm apart
@@ -129,16 +178,20 @@ def com_height_schedule(
     t: np.ndarray,
     rise_fraction: float = DEFAULT_COM_RISE_FRACTION,
     blend_share: float = DEFAULT_COM_BLEND_SHARE,
+    up_lift: float = 0.0,
 ) -> np.ndarray:
     """The level [m] the CoM target is ``H`` above, at times ``t`` [s] (module docstring).
 
     Double support ``j`` (feet ``footsteps[j]`` and ``footsteps[j + 1]``):
     ``min(z_j, z_j+1) + rise_fraction * |z_j+1 - z_j|``; single support ``j`` blends level ``j``
     into level ``j + 1`` by the quintic ``10u^3 - 15u^4 + 6u^5`` over the first ``blend_share``
-    of the SSP (``u`` its phase there). Flat ground: the ground height everywhere.
+    of the SSP (``u`` its phase there), and, if swing ``j`` lands higher than it lifts off, adds
+    ``up_lift * sin^2(pi v)`` [m] (``v`` the SSP's phase: zero with zero speed at lift-off and
+    landing). Flat ground: the ground height everywhere.
     """
     beta = in_range("com_rise_fraction", rise_fraction, 0.0, 1.0, error=ParameterError)
     share = in_range("com_blend_share", blend_share, 0.0, 1.0, low_open=True, error=ParameterError)
+    lift = in_range("swing_up_com_lift", up_lift, 0.0, 0.05, error=ParameterError)
     t = np.asarray(t, dtype=float)
     z = [f.position[2] for f in plan.footsteps]
     levels = [min(z[j], z[j + 1]) + beta * abs(z[j + 1] - z[j]) for j in range(plan.n_swings + 1)]
@@ -150,6 +203,9 @@ def com_height_schedule(
         q = u**3 * (10.0 - 15.0 * u + 6.0 * u**2)
         m = t >= t0
         out[m] = levels[j] + (levels[j + 1] - levels[j]) * q[m]
+        if lift > 0.0 and z[j + 2] > z[j] + 1e-9:
+            during = (t >= t0) & (t <= t1)
+            out[during] += lift * np.sin(math.pi * (t[during] - t0) / (t1 - t0)) ** 2
     return out
 
 
@@ -320,6 +376,10 @@ class WalkingController:
         swing_window: tuple[float, float] = DEFAULT_SWING_WINDOW,
         swing_toe_pitch_deg: float = DEFAULT_SWING_TOE_PITCH_DEG,
         swing_toe_peak: float = DEFAULT_SWING_TOE_PEAK,
+        swing_toe_end: float = DEFAULT_SWING_TOE_END,
+        heel_off_share: float = DEFAULT_HEEL_OFF_SHARE,
+        swing_rise_end: float = DEFAULT_SWING_RISE_END,
+        swing_up_com_lift: float = DEFAULT_SWING_UP_COM_LIFT_M,
         com_blend_share: float = DEFAULT_COM_BLEND_SHARE,
     ) -> None:
         if not isinstance(plan, FootstepPlan):
@@ -359,7 +419,20 @@ class WalkingController:
             error=ParameterError,
         )  # fmt: skip
         self.swing_toe_pitch = math.radians(
-            in_range("swing_toe_pitch_deg", swing_toe_pitch_deg, 0.0, 30.0, error=ParameterError)
+            in_range("swing_toe_pitch_deg", swing_toe_pitch_deg, 0.0, 45.0, error=ParameterError)
+        )
+        self.swing_toe_end = in_range(
+            "swing_toe_end", swing_toe_end, self.swing_toe_peak, 1.0, low_open=True,
+            error=ParameterError,
+        )  # fmt: skip
+        self.heel_off_share = in_range(
+            "heel_off_share", heel_off_share, 0.0, 1.0, error=ParameterError
+        )
+        self.swing_rise_end = in_range(
+            "swing_rise_end", swing_rise_end, 0.0, 1.0, low_open=True, error=ParameterError
+        )
+        self.swing_up_com_lift = in_range(
+            "swing_up_com_lift", swing_up_com_lift, 0.0, 0.05, error=ParameterError
         )
         self.initial_pose = dict(crouch_pose() if initial_pose is None else initial_pose)
         h0, self.com_offset, self.pelvis_tilt = walking_com_height(self.initial_pose)
@@ -373,6 +446,7 @@ class WalkingController:
         self.reference = zmp_reference(plan, self.generator_dt, reference_shape)
         self.plan: FootstepPlan = self.reference.plan  # DSPs possibly grown for the shape
         self.phase_times = self.plan.phase_times()
+        self._check_heel_off()
         t0 = time.perf_counter()
         self._generate()
         self.generation_time = time.perf_counter() - t0
@@ -417,7 +491,7 @@ class WalkingController:
             com[m], vel[m], acc[m] = tw.com[m], tw.com_velocity[m], tw.com_acceleration[m]
             jerk[m], zmp[m] = tw.com_jerk[m], tw.zmp[m]
         com_z[:] = self.com_height + com_height_schedule(
-            self.plan, times, self.com_rise_fraction, self.com_blend_share
+            self.plan, times, self.com_rise_fraction, self.com_blend_share, self.swing_up_com_lift
         )
         first = self.step_trajectories[0]
         self.trajectory = dataclasses.replace(
@@ -492,26 +566,75 @@ class WalkingController:
         ground = self.terrain.height(pts[..., 0], pts[..., 1])
         return u, np.nanmin(pts[..., 2] - ground, axis=1)
 
+    def _check_heel_off(self) -> None:
+        """The heel-off of every swing up must fit in the double support before its lift-off."""
+        b = self.phase_times
+        for j in range(self.plan.n_swings):
+            if not self.is_swing_up(j):
+                continue
+            dsp, ssp = float(b[2 * j + 2] - b[2 * j + 1]), float(b[2 * j + 3] - b[2 * j + 2])
+            if self.heel_off_share * ssp > dsp + 1e-9:
+                raise ParameterError(
+                    "heel_off_share", self.heel_off_share,
+                    f"<= {dsp / ssp:.4f} (swing {j}'s double support, {dsp:.4f} s, over its "
+                    f"single support, {ssp:.4f} s): the heel-off must fit in the double support",
+                )  # fmt: skip
+
+    def is_swing_up(self, j: int) -> bool:
+        """Whether swing ``j`` lands higher than it lifts off (module docstring: heel-off)."""
+        fs = self.plan.footsteps
+        return fs[j + 2].position[2] > fs[j].position[2] + 1e-9
+
+    def _swing_angles_t(self, j: int) -> tuple[Frame, np.ndarray, np.ndarray]:
+        """Swing ``j``'s frame T and its lift-off and landing (roll, pitch, yaw) in T."""
+        fs = self.plan.footsteps
+        src, dst = fs[j], fs[j + 2]
+        frame = self.segment_frames()[j][2]
+        a0 = np.array(matrix_rpy(frame.rotation_from_world(_rpy(src))))
+        a1 = np.array(matrix_rpy(frame.rotation_from_world(_rpy(dst))))
+        a1[2] = a0[2] + math.remainder(a1[2] - a0[2], 2 * math.pi)
+        return frame, a0, a1
+
+    def toe_off_amplitude(self, j: int) -> float:
+        """Toe-down pitch [rad] swing up ``j`` adds at its peak: ``swing_toe_pitch_deg`` from the
+        horizontal, less the sole's own pitch there (toe-up on an upslope: more); >= 0."""
+        _, a0, a1 = self._swing_angles_t(j)
+        window = self.swing_shapes[j][1] or (0.0, 0.0)
+        v = (self.swing_toe_peak - window[0]) / (1.0 - window[0] - window[1])
+        s, _ = swing.raised_cosine(min(1.0, max(0.0, v)))
+        nominal = a0[1] + (a1[1] - a0[1]) * float(s[0])
+        return max(0.0, self.swing_toe_pitch - nominal)
+
+    def toe_off_profile(self, j: int, u: np.ndarray) -> np.ndarray:
+        """Toe-down pitch [rad] of swing up ``j`` at swing phases ``u`` (negative: before
+        lift-off, the heel-off in the double support)."""
+        bump = swing.toe_off_bump(u, -self.heel_off_share, self.swing_toe_peak, self.swing_toe_end)
+        return self.toe_off_amplitude(j) * bump
+
     def _swing_pose(self, j: int, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """World sole-centre positions (n, 3) and rotations (n, 3, 3) of swing ``j`` at phases
         ``u``, computed in the step's T frame (module docstring)."""
         fs = self.plan.footsteps
         src, dst = fs[j], fs[j + 2]
-        frame = self.segment_frames()[j][2]
+        frame, a0, a1 = self._swing_angles_t(j)
         p0 = frame.from_world(np.asarray(src.position))
         p1 = frame.from_world(np.asarray(dst.position))
-        a0 = np.array(matrix_rpy(frame.rotation_from_world(_rpy(src))))
-        a1 = np.array(matrix_rpy(frame.rotation_from_world(_rpy(dst))))
-        a1[2] = a0[2] + math.remainder(a1[2] - a0[2], 2 * math.pi)
         h, window = self.swing_shapes[j]
         if window is None:
             path = swing.swing_positions(p0, p1, h, u)
             ang = swing.swing_angles(a0, a1, u)
-        else:
-            path = swing.terrain_swing_positions(p0, p1, h, u, window)
-            v = np.clip((np.asarray(u) - window[0]) / (1.0 - window[0] - window[1]), 0.0, 1.0)
-            ang = swing.swing_angles(a0, a1, v)
-            ang[:, 1] += self.swing_toe_pitch * toe_bump(u, self.swing_toe_peak)
+            return frame.to_world(path), frame.rotation @ rpy_matrices(ang)
+        uu = np.atleast_1d(np.asarray(u, dtype=float))
+        v = np.clip((uu - window[0]) / (1.0 - window[0] - window[1]), 0.0, 1.0)
+        ang = swing.swing_angles(a0, a1, v)
+        if self.is_swing_up(j):
+            path = swing.terrain_swing_positions(p0, p1, h, uu, window, self.swing_rise_end)
+            path, rot = swing.pitch_about(
+                path, rpy_matrices(ang), self.toe_off_profile(j, uu), TOE_PIVOT_AHEAD_M
+            )
+            return frame.to_world(path), frame.rotation @ rot
+        path = swing.terrain_swing_positions(p0, p1, h, uu, window)
+        ang[:, 1] += math.radians(DOWN_SWING_TOE_PITCH_DEG) * toe_bump(uu)
         return frame.to_world(path), frame.rotation @ rpy_matrices(ang)
 
     def _profile_under_path(self, src, dst) -> np.ndarray:
@@ -550,11 +673,18 @@ class WalkingController:
                 after = t >= t_land
                 pos[after] = dst.position
                 rot[after] = rpy_matrices(np.array([[dst.roll, dst.pitch, dst.yaw]]))[0]
+                u_all = (t - t_lift) / (t_land - t_lift)
+                heel = (u_all >= -self.heel_off_share) & (t < t_lift)
+                if self.heel_off_share > 0 and self.is_swing_up(j) and np.any(heel):
+                    # the heel-off: the foot still at its footstep, pitched about its front pads
+                    pos[heel], rot[heel] = swing.pitch_about(
+                        pos[heel], rot[heel], self.toe_off_profile(j, u_all[heel]),
+                        TOE_PIVOT_AHEAD_M,
+                    )  # fmt: skip
                 during = (t >= t_lift) & (t < t_land)
                 if not np.any(during):
                     continue
-                u = (t[during] - t_lift) / (t_land - t_lift)
-                pos[during], rot[during] = self._swing_pose(j, u)
+                pos[during], rot[during] = self._swing_pose(j, u_all[during])
             out[foot] = (pos, rot)
         return out
 
@@ -664,8 +794,9 @@ class WalkingController:
         (:func:`kinematics.whole_body_com`) are expressed in the support foot's frame F (the
         commanded sole pose, tilted with the terrain) and rotated into T (gravity-aligned,
         same origin). Returns ``(swing_position_T (3,), swing_rotation_T (3, 3), com_T (3,))``
-        [m]. The plan's own footstep in T is what the swing trajectory starts from; the two agree
-        to the IK's precision (tested).
+        [m]. The commanded lift-off pose in T (the plan's footstep; for a swing up, that footstep
+        pitched heel-up about its front pads) is what the swing trajectory starts from; the two
+        agree to the IK's precision (tested).
         """
         from zmpbench.frames import foot_frame
 

@@ -247,6 +247,7 @@ def simulate_walk(
     terrain: Any = None,
     com_rise_fraction: float | None = None,
     swing_window: tuple[float, float] | None = None,
+    controller_options: Mapping[str, Any] | None = None,
     initial_pose: Mapping[str, float] | None = None,
     on_step: Callable[[float, HoapWorld], None] | None = None,
     gui: bool = False,
@@ -280,6 +281,9 @@ def simulate_walk(
             (:func:`zmpbench.terrain.footsteps.terrain_plan`). None: flat ground.
         com_rise_fraction, swing_window: the controller's terrain settings (defaults of
             :class:`WalkingController`).
+        controller_options: any other keywords of :class:`WalkingController` (e.g.
+            ``heel_off_share``, ``swing_toe_pitch_deg``, ``swing_rise_end`` of the swings up);
+            an unknown name is a :class:`ParameterError`.
         initial_pose: the standing pose (default :func:`~zmpbench.sim.controller.crouch_pose`).
         on_step: called as ``on_step(t, world)`` after every physics step (e.g. to render
             snapshots); it must not change the world.
@@ -306,6 +310,7 @@ def simulate_walk(
         initial_pose=initial_pose,
         **({} if com_rise_fraction is None else {"com_rise_fraction": com_rise_fraction}),
         **({} if swing_window is None else {"swing_window": swing_window}),
+        **_controller_options(controller_options),
     )
     dt = ctrl.physics_dt
     gain = (
@@ -465,8 +470,35 @@ def simulate_walk(
             "settle_time": settle_time,
             "com_rise_fraction": ctrl.com_rise_fraction,
             "swing_window": ctrl.swing_window,
+            "heel_off_share": ctrl.heel_off_share,
+            "swing_toe_pitch_deg": math.degrees(ctrl.swing_toe_pitch),
+            "swing_toe_peak": ctrl.swing_toe_peak,
+            "swing_toe_end": ctrl.swing_toe_end,
+            "swing_rise_end": ctrl.swing_rise_end,
+            "swing_up_com_lift": ctrl.swing_up_com_lift,
         },
     )
+
+
+#: Keywords of :class:`WalkingController` that ``controller_options`` may not set (they are
+#: :func:`simulate_walk`'s own arguments).
+_OWN = {"plan", "generator", "generator_params", "generator_dt", "physics_dt", "com_height",
+        "swing_height", "reference_shape", "ik_dt", "pelvis_mode", "plan_per_step", "terrain",
+        "initial_pose", "com_rise_fraction", "swing_window"}  # fmt: skip
+
+
+def _controller_options(options: Mapping[str, Any] | None) -> dict[str, Any]:
+    """``controller_options`` checked against :class:`WalkingController`'s keywords."""
+    import inspect
+
+    opts = dict(options or {})
+    known = set(inspect.signature(WalkingController.__init__).parameters) - {"self"} - _OWN
+    for name in opts:
+        if name not in known:
+            raise ParameterError(
+                f"controller_options[{name!r}]", opts[name], f"one of {sorted(known)}"
+            )
+    return opts
 
 
 def _frozen(a: np.ndarray) -> np.ndarray:

@@ -15,7 +15,12 @@
 4. Each footstep's height is the surface height at its centre and its roll and pitch those of the
    surface normal there (:meth:`Terrain.gradient_angles`): the foot lies flat on the face.
 5. The walk ends with a closing step bringing the other foot beside the last one, once a footstep
-   reaches ``terrain.walk_end`` (or after ``n_steps`` forward footsteps).
+   reaches ``terrain.walk_end`` (or after ``n_steps`` forward footsteps). The closing step is
+   level: if the last two footsteps are on different levels (the last tread of a stair and its
+   landing, a slope and its plateau), one more ``step_length`` step (shortened until its sole
+   lies on the last footstep's face) comes first. A closing step that climbs is half a stride:
+   the rear foot then rises behind a hip that hardly moves forward, and its ankle passes -60 deg
+   on 30 mm stairs.
 6. **Reach**: every consecutive pair is checked with :func:`pair_reachable` (the HOAP-2 legs' IK in
    double support, at CoM phases 0.2 to 0.8 between the feet; the CoM height rule of the
    controller); an unreachable pair raises :class:`TerrainError` naming it and the limit hit.
@@ -161,8 +166,8 @@ def plan_footsteps(
 
     Args:
         terrain: the terrain.
-        n_steps: number of forward footsteps; default: until a footstep reaches
-            ``terrain.walk_end``.
+        n_steps: number of forward footsteps (plus the level step of rule 5 if needed); default:
+            until a footstep reaches ``terrain.walk_end``.
         step_length: spacing on continuous ground [m].
         max_step_length: longest spacing accepted onto a tread [m].
         step_width: lateral distance between the sole centres [m].
@@ -244,6 +249,18 @@ def plan_footsteps(
         steps.append(footstep_on(terrain, foot, x_new, y))
         x, k = x_new, k + 1
     last = steps[-1]
+    if len(steps) >= 3 and not _same_level(steps[-2], last):
+        # the closing step must be level: one more step on the last footstep's face first
+        foot = feet[k % 2]
+        cand = last.position[0] + L
+        while cand > last.position[0] + 0.02 - 1e-9:
+            extra = footstep_on(terrain, foot, round(cand, 9), side[foot])
+            if _on_one_face(terrain, cand, side[foot], shape, margin) and _same_level(extra, last):
+                steps.append(extra)
+                k += 1
+                break
+            cand -= 0.001
+        last = steps[-1]
     closing = feet[k % 2]
     steps.append(footstep_on(terrain, closing, last.position[0], side[closing]))
     if check_reach:
@@ -259,6 +276,15 @@ def plan_footsteps(
                     why,
                 )
     return tuple(steps)
+
+
+def _same_level(a: Footstep, b: Footstep) -> bool:
+    """Whether two footsteps lie on one level: the same height, roll and pitch."""
+    return (
+        abs(a.position[2] - b.position[2]) <= 1e-9
+        and abs(a.roll - b.roll) <= 1e-9
+        and abs(a.pitch - b.pitch) <= 1e-9
+    )
 
 
 def terrain_plan(

@@ -9,16 +9,14 @@ Parameter limits (each raises :class:`~zmpbench.terrain.base.TerrainError` namin
 * heights and lengths: a negative height, a non-positive length or count is refused;
 * treads (stairs, rough tiles): at least the sole length, ``FOOT_LENGTH_M`` = 0.098 m (HOAP-2,
   :class:`zmpbench.plan.FootShape`), since a footstep must lie entirely on one tread;
-* slopes: ``MAX_SLOPE_UP_DEG`` = 19.5 deg up and ``MAX_SLOPE_DOWN_DEG`` = 23.0 deg down. These are
+* slopes: ``MAX_SLOPE_UP_DEG`` = 18.0 deg up and ``MAX_SLOPE_DOWN_DEG`` = 19.5 deg down. These are
   the HOAP-2 model's reach on a uniform slope, found with
   :func:`zmpbench.terrain.footsteps.pair_reachable` (0.1 m footsteps, the walking crouch of
-  :func:`zmpbench.sim.controller.crouch_pose`, CoM phases 0.2-0.8 of the double support): past
-  them an ankle's dorsiflexion limit (ankle pitch >= -60 deg) is hit going up (the front foot,
-  CoM at phase 0.8), and the front leg's reach (thigh + shank = 0.2 m) going down (phase 0.2).
-  These are necessary conditions only: the walk itself meets the same limits earlier (the CoM
-  reaches phase 0.84 at lift-off on longer steps, the swing leg folds behind the hip), see
-  ``docs/terrain.md``. A test checks the numbers against that
-  function, 0.5 deg either side.
+  :func:`zmpbench.sim.controller.crouch_pose`, the controller's CoM height rule, CoM phases
+  0.2-0.8 of the double support, flat feet): past them a leg's reach (thigh + shank = 0.2 m) is
+  exceeded, the rear leg going up (CoM at phase 0.8), the front leg going down (phase 0.2).
+  These are necessary conditions only, see ``docs/terrain.md``. A test checks the numbers
+  against that function, 0.5 deg either side.
 """
 
 from __future__ import annotations
@@ -34,8 +32,8 @@ from zmpbench.terrain.base import Block, Terrain, TerrainError
 #: HOAP-2 sole length [m] (the shortest tread a footstep fits on).
 FOOT_LENGTH_M = 0.098
 #: Steepest walkable slopes of the HOAP-2 model [deg] (module docstring).
-MAX_SLOPE_UP_DEG = 19.5
-MAX_SLOPE_DOWN_DEG = 23.0
+MAX_SLOPE_UP_DEG = 18.0
+MAX_SLOPE_DOWN_DEG = 19.5
 #: Width of the terrain features [m] and thickness of blocks below their lowest top point [m].
 WIDTH_M = 0.6
 BLOCK_DEPTH_M = 0.05
@@ -81,12 +79,12 @@ def _slope(name: str, v: float) -> float:
     if a > MAX_SLOPE_UP_DEG:
         raise TerrainError(
             name, v, f"an upslope <= {MAX_SLOPE_UP_DEG} deg",
-            "steeper, a HOAP-2 ankle passes its -60 deg pitch limit in double support",
+            "steeper, the HOAP-2 rear leg cannot reach its foot in double support (0.2 m)",
         )  # fmt: skip
     if a < -MAX_SLOPE_DOWN_DEG:
         raise TerrainError(
             name, v, f"a downslope <= {MAX_SLOPE_DOWN_DEG} deg",
-            "steeper, the HOAP-2 front leg cannot reach down (thigh + shank = 0.2 m)",
+            "steeper, the HOAP-2 front leg cannot reach down in double support (0.2 m)",
         )  # fmt: skip
     return a
 
