@@ -1,10 +1,9 @@
 """One short walk per terrain with the convolution sum on the PyBullet HOAP-2 (slow).
 
 Each walk is cut short (a short feature close to the start, the walk ending past it) to stay
-near 10-20 s of wall time. The paper's terrains that this model walks must be walked without a
-fall or an IK stop, with the measured ZMP inside the support sole while the swing foot is
-unloaded; the two it cannot (30 mm / 125 mm upstairs, 15 deg upslope: IK limits, see
-docs/terrain.md) must stop on the stated limit, not fall.
+near 10-20 s of wall time. Every paper terrain must be walked without a fall or an IK stop, with
+the measured ZMP inside the support sole while the swing foot is unloaded; a rough terrain past
+the model's reach (15 mm tiles) must stop on the stated IK limit, not fall.
 """
 
 from __future__ import annotations
@@ -19,8 +18,10 @@ pytestmark = pytest.mark.slow
 
 WALKABLE = [
     ("flat", {}, 4),
-    ("slope_up", {"angle_deg": 10.0, "start": 0.15, "length": 0.3}, None),
+    ("slope_up", {"angle_deg": 15.0, "start": 0.15, "length": 0.3}, None),
     ("slope_down", {"angle_deg": 15.0, "start": 0.15, "length": 0.3}, None),
+    ("slope_transition", {"lengths": (0.15, 0.15, 0.15), "start": 0.15}, None),
+    ("stairs_up", {"n_steps": 3, "start": 0.15}, None),
     ("stairs_down", {"n_steps": 3, "start": 0.15}, None),
     ("rough", {"max_height": 0.005, "n_tiles": 3, "start": 0.15}, None),
 ]
@@ -41,17 +42,11 @@ def test_short_walk_completes(name, params, n):
     assert s["zmp_vertical_error_max_m"] < 0.01
 
 
-@pytest.mark.parametrize(
-    ("name", "params", "limit"),
-    [
-        ("stairs_up", {"n_steps": 2, "start": 0.15}, "reach"),
-        ("slope_up", {"angle_deg": 15.0, "start": 0.15, "length": 0.4}, "ankle_pitch"),
-    ],
-)
-def test_out_of_reach_terrains_stop_on_the_limit(name, params, limit):
-    """Upstairs 30/125 mm and the 15 deg upslope stop on an IK limit of the legs (reported, no
-    fall), before the walk's end."""
-    res = terrain_walk(get_terrain(name, **params), "convolution_sum", n_steps=5)
+def test_rough_terrain_past_the_reach_stops_on_the_limit():
+    """15 mm rough tiles (seed 0) stop on an IK limit of the legs (reported, no fall) before the
+    walk's end: the method's reach on this model ends below 15 mm (docs/terrain.md)."""
+    t = get_terrain("rough", max_height=0.015, seed=0)
+    res = terrain_walk(t, "convolution_sum")
     assert not res.fell and not res.completed
-    assert res.fall_reason.startswith("ik:") and limit in res.fall_reason
+    assert res.fall_reason.startswith("ik:") and "unreachable" in res.fall_reason
     assert np.all(np.isfinite(res.com))

@@ -1,0 +1,150 @@
+"""The terrain runs of issue 4: every generator on every paper terrain, simulated (table).
+
+``python -m analysis.terrain_runs [--generators A B] [--workers 2] [--out figures]`` walks each
+registered generator (default: ``convolution_sum``, ``preview_control``, ``linear_mpc``) across
+each terrain of :data:`RUNS` with :func:`zmpbench.terrain.walks.terrain_walk` (the planner's
+footsteps, the paper's timing, 50 ms generator period, 1 kHz physics) and writes
+``terrain_runs.json`` (one :func:`~zmpbench.terrain.walks.terrain_summary` per walk, plus the
+machine) and ``terrain_runs.md`` (the table of ``docs/terrain.md``). Runs are independent and go to
+a process pool; the numbers do not depend on the number of workers (each walk is deterministic),
+only the wall times do. About 25 s of wall time per walk on one core.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+import warnings
+from collections.abc import Sequence
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+from typing import Any
+
+#: (label, terrain name, terrain parameters): the paper's terrains and the rough ones past it.
+RUNS: tuple[tuple[str, str, dict[str, Any]], ...] = (
+    ("flat", "flat", {}),
+    ("slope_up 5°", "slope_up", {"angle_deg": 5.0}),
+    ("slope_up 10°", "slope_up", {"angle_deg": 10.0}),
+    ("slope_up 15°", "slope_up", {"angle_deg": 15.0}),
+    ("slope_down 5°", "slope_down", {"angle_deg": 5.0}),
+    ("slope_down 10°", "slope_down", {"angle_deg": 10.0}),
+    ("slope_down 15°", "slope_down", {"angle_deg": 15.0}),
+    ("slope_transition 5°/10°/15°", "slope_transition", {}),
+    ("stairs_up 30/125 mm", "stairs_up", {}),
+    ("stairs_down 15/100 mm", "stairs_down", {}),
+    ("rough 5 mm (seed 0)", "rough", {"max_height": 0.005, "seed": 0}),
+    ("rough 5 mm (seed 1)", "rough", {"max_height": 0.005, "seed": 1}),
+    ("rough 10 mm (seed 0)", "rough", {"max_height": 0.01, "seed": 0}),
+    ("rough 10 mm (seed 1)", "rough", {"max_height": 0.01, "seed": 1}),
+    ("rough 15 mm (seed 0)", "rough", {"max_height": 0.015, "seed": 0}),
+)
+#: Generators run by default (the convolution sum's recursive form walks as the direct one).
+DEFAULT_GENERATORS = ("convolution_sum", "preview_control", "linear_mpc")
+#: Rough terrains are run with the convolution sum only unless asked (they probe the method).
+ROUGH_GENERATORS = ("convolution_sum",)
+
+
+def run_one(label: str, terrain: str, params: dict[str, Any], generator: str) -> dict[str, Any]:
+    """One walk: its :func:`terrain_summary` plus ``label`` and the wall time [s]."""
+    warnings.filterwarnings("ignore")
+    from zmpbench.terrain import get_terrain
+    from zmpbench.terrain.walks import terrain_summary, terrain_walk
+
+    t0 = time.perf_counter()
+    res = terrain_walk(get_terrain(terrain, **params), generator)
+    s = terrain_summary(res)
+    s["label"] = label
+    s["wall_s"] = time.perf_counter() - t0
+    return s
+
+
+def _pct(v: Any) -> str:
+    return "–" if v is None else f"{100.0 * float(v):.2f}"
+
+
+def _result(s: dict[str, Any]) -> str:
+    """ "completed", or when and why the walk ended (an IK stop shortened to the leg and limit)."""
+    if s["completed"]:
+        return "completed"
+    why = str(s["fall_reason"])
+    if why.startswith("ik:") and "unreachable: " in why:
+        leg = why[3:].split(" target")[0].strip()
+        why = f"IK stop, {leg}: {why.split('unreachable: ', 1)[1]}"
+    verb = "fell" if s["fell"] else "stopped"
+    return f"{verb} at t = {s['time_of_fall']:.2f} s: {why}"
+
+
+def to_markdown(rows: Sequence[dict[str, Any]]) -> str:
+    """The table of ``docs/terrain.md`` from the summaries."""
+    head = (
+        "| generator | terrain | steps walked / planned | result | ZMP in sole in SSP, strict / "
+        "swing foot unloaded / projected sole [%] | max jerk x / y [m/s³] | ZMP shift from "
+        "vertical CoM motion max / RMS [mm] | wall [s] |\n"
+        "| --- | --- | --- | --- | --- | --- | --- | --- |\n"
+    )
+    lines = []
+    for s in rows:
+        lines.append(
+            f"| {s['generator']} | {s['label']} | {s['steps_completed']} / {s['steps_planned']} "
+            f"| {_result(s)} | {_pct(s['zmp_inside_fraction'])} / "
+            f"{_pct(s['zmp_inside_fraction_contact_ss'])} / "
+            f"{_pct(s['zmp_inside_fraction_projected'])} "
+            f"| {s['max_abs_jerk_x']:.1f} / {s['max_abs_jerk_y']:.1f} "
+            f"| {1e3 * s.get('zmp_vertical_error_max_m', 0.0):.2f} / "
+            f"{1e3 * s.get('zmp_vertical_error_rms_m', 0.0):.2f} | {s['wall_s']:.0f} |"
+        )
+    return head + "\n".join(lines) + "\n"
+
+
+def write(doc: dict[str, Any], out: Path) -> None:
+    """Write ``terrain_runs.json`` and ``terrain_runs.md`` into ``out`` (atomically)."""
+    from analysis.tables import atomic_write_text
+
+    out.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(out / "terrain_runs.json", json.dumps(doc, indent=1) + "\n")
+    rows = doc["runs"]
+    md = (
+        "# Terrain runs (`python -m analysis.terrain_runs`)\n\n"
+        f"{len(rows)} walks, {doc['workers']} worker processes, {doc['wall_s']:.0f} s of wall "
+        f"time on {doc['machine'].get('CPU', 'this machine')} "
+        f"({doc['machine'].get('cores', '?')} cores).\n\n" + to_markdown(rows)
+    )
+    atomic_write_text(out / "terrain_runs.md", md)
+    print(f"wrote {out / 'terrain_runs.md'} and {out / 'terrain_runs.json'}")
+
+
+def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
+    """Run the walks and write the two files; returns the summaries."""
+    from analysis.report import machine
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--generators", nargs="+", default=list(DEFAULT_GENERATORS))
+    ap.add_argument("--rough-all", action="store_true", help="rough terrains with every generator")
+    ap.add_argument("--only", nargs="+", default=None, help="labels or terrain names to run")
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--out", type=Path, default=Path(__file__).resolve().parents[1] / "figures")
+    args = ap.parse_args(argv)
+    jobs = []
+    for gen in args.generators:
+        for label, name, params in RUNS:
+            if args.only and label not in args.only and name not in args.only:
+                continue
+            if name == "rough" and gen not in ROUGH_GENERATORS and not args.rough_all:
+                continue
+            jobs.append((label, name, params, gen))
+    t0 = time.perf_counter()
+    with ProcessPoolExecutor(max_workers=max(1, args.workers)) as pool:
+        futures = [pool.submit(run_one, *job) for job in jobs]
+        rows = []
+        for job, fut in zip(jobs, futures, strict=True):
+            rows.append(fut.result())
+            print(f"{job[3]:>16} {job[0]:<28} {_result(rows[-1])}", flush=True)
+    wall = time.perf_counter() - t0
+    doc = {"machine": machine(), "workers": args.workers, "wall_s": wall, "runs": rows}
+    write(doc, args.out)
+    return rows
+
+
+if __name__ == "__main__":
+    main()
