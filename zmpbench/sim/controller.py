@@ -42,9 +42,9 @@ none of them does anything:
   its own (hip-ankle distance > 0.2 m) on 30 mm / 125 mm stairs or a 10 deg upslope, and going
   down the rear ankle passes -60 deg; fractions 0.15-0.35 keep every static double support of
   the paper's terrains reachable (:func:`zmpbench.terrain.footsteps.pair_reachable`). With the
-  heel-off below, 0.35 leaves the most room over whole walks (a 0.25 gave the swing leg's ankle
-  roll 0.1 deg less on the stairs and slopes). Its effect on the ZMP is measured by
-  :meth:`WalkingController.vertical_zmp_error`.
+  heel-off below, 0.35 leaves the most room over whole walks (0.25 and 0.3 leave the swing
+  leg's ankle roll out of range on the stairs or the 15 deg upslope without the CoM lift). Its
+  effect on the ZMP is measured by :meth:`WalkingController.vertical_zmp_error`.
 * **Swing foot** (:func:`zmpbench.sim.swing.terrain_swing_positions`, :attr:`swing_shapes`): a
   swing that is not level (different heights or tilts at its ends, or terrain under its path
   above the lift-off height) travels from lift-off to landing over ``[w0, 1 - w1]`` of the swing
@@ -352,8 +352,17 @@ class WalkingController:
         com_rise_fraction: CoM height rule in double support (module docstring), in [0, 1].
         swing_window: shares of the swing without horizontal motion after lift-off over an edge
             up and before landing over an edge down (module docstring).
-        swing_toe_pitch_deg: toe-down pitch added to a non-level swing, ``phi sin^2(pi u)`` [deg]
-            (module docstring).
+        swing_toe_pitch_deg: a swing up's sole pitch, toe-down from the horizontal, at its
+            peak [deg], in [0, 45] (module docstring: heel-off).
+        swing_toe_peak, swing_toe_end: swing phases where that pitch peaks and where it is
+            gone, ``0 < peak < end <= 1``.
+        heel_off_share: how long before lift-off the heel of a swing up starts rising, as a
+            share of the swing's duration, in [0, 1]; it must fit in the double support.
+        swing_rise_end: swing phase by which a swing up has done its vertical travel, (0, 1].
+        swing_up_com_lift: extra CoM height over a swing up's single support [m], in
+            [0, 0.05] (module docstring).
+        com_blend_share: share of the single support over which the CoM passes to the next
+            level, (0, 1].
     """
 
     def __init__(
