@@ -164,7 +164,8 @@ def test_com_height_schedule_rule():
 
 def test_com_lift_of_swings_up_is_a_sin2_bump_over_their_single_support():
     """``up_lift`` adds ``lift sin^2`` over the single support of each swing up (its peak at
-    mid-SSP, zero with zero slope at lift-off and landing) and nothing anywhere else."""
+    mid-SSP, zero with zero slope at lift-off and landing) and nothing anywhere else;
+    ``down_lift`` does the same for swings down only."""
     t_ = get_terrain("stairs_up", n_steps=3)
     plan = terrain_plan(t_)
     b = plan.phase_times()
@@ -184,6 +185,11 @@ def test_com_lift_of_swings_up_is_a_sin2_bump_over_their_single_support():
             assert mid[0] - plain[0] == pytest.approx(0.015, abs=1e-12)
     assert ups >= 3
     np.testing.assert_allclose(extra, expected, atol=1e-12)
+    down = terrain_plan(get_terrain("stairs_down", n_steps=3))
+    tt = np.linspace(0.0, down.duration, 40001)
+    assert np.all(com_height_schedule(down, tt, up_lift=0.015) == com_height_schedule(down, tt))
+    lifted = com_height_schedule(down, tt, down_lift=0.005) - com_height_schedule(down, tt)
+    assert lifted.max() == pytest.approx(0.005, abs=1e-6) and lifted.min() == 0.0
     with pytest.raises(zmpbench.ParameterError, match=r"swing_up_com_lift = 0\.1 "):
         com_height_schedule(plan, tt, up_lift=0.1)
 
@@ -355,12 +361,14 @@ def test_swing_up_sole_pitch_from_the_horizontal_peaks_at_the_stated_angle(name,
         ("slope_transition", {}),
     ],
 )
-def test_the_legs_reach_every_target_of_the_paper_terrains(name, params):
+@pytest.mark.parametrize("gen", zmpbench.list_generators())
+def test_the_legs_reach_every_target_of_the_paper_terrains(name, params, gen):
     """Over the whole walk of each of the paper's terrains (defaults: 6 treads, 0.8 m slopes) the
-    leg IK finds every target within the joint limits: the plan does not stop (it did on the
-    stairs up, the 15 deg upslope and the transition before the heel-off and early rise)."""
+    leg IK finds every target within the joint limits, with every generator: the plan does not
+    stop (it did on the stairs up, the 15 deg upslope and the transition before the heel-off and
+    early rise, and with the MPC on the 15 deg downslope before the CoM lift of swings down)."""
     t = get_terrain(name, **params)
-    c = WalkingController(terrain_plan(t), "convolution_sum", terrain=t)
+    c = WalkingController(terrain_plan(t), gen, terrain=t)
     assert c.ik_error is None, c.ik_error
     assert c.end_time == pytest.approx(float(c.phase_times[-1]), abs=c.ik_dt)
 

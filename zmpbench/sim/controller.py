@@ -88,7 +88,12 @@ none of them does anything:
   walks are in ``docs/terrain.md``.
 * **Swing down** keeps the sole's toe-down pitch of 10 deg (:data:`DOWN_SWING_TOE_PITCH_DEG`)
   times :func:`toe_bump` (peak at 30 % of the swing, zero at both ends, about the sole centre):
-  the rear foot leaving a higher tread or a slope passes -60 deg otherwise.
+  the rear foot leaving a higher tread or a slope passes -60 deg otherwise. Its CoM rises
+  ``swing_down_com_lift`` (5 mm) more over the single support, ``sin^2`` like a swing up's:
+  the stance hip then leans less for the same lateral sway. Without it the MPC's wider sway
+  takes the left hip roll to -15.006 deg (limit -15) on the 15 deg downslope; with 5 mm every
+  generator keeps 0.2 deg or more there (the convolution sum 0.9 deg, from 0.57), with 10 mm
+  the stance leg's reach comes within 0.4 mm.
 * **Fig. 6 chart** (:meth:`WalkingController.initial_state_fk`): the step's initial swing foot and
   CoM from forward kinematics of the commanded legs, in the support foot's F frame, rotated into T.
 
@@ -135,6 +140,8 @@ DEFAULT_COM_RISE_FRACTION = 0.35
 #: CoM lift [m] added during the single support of a swing up, peaking at mid-swing (module
 #: docstring).
 DEFAULT_SWING_UP_COM_LIFT_M = 0.015
+#: The same for a swing down [m].
+DEFAULT_SWING_DOWN_COM_LIFT_M = 0.005
 #: Share of the single support (from lift-off) over which the CoM passes to the next level.
 DEFAULT_COM_BLEND_SHARE = 1.0
 #: Shares of the swing without horizontal motion after lift-off (when the sole passes over an
@@ -179,6 +186,7 @@ def com_height_schedule(
     rise_fraction: float = DEFAULT_COM_RISE_FRACTION,
     blend_share: float = DEFAULT_COM_BLEND_SHARE,
     up_lift: float = 0.0,
+    down_lift: float = 0.0,
 ) -> np.ndarray:
     """The level [m] the CoM target is ``H`` above, at times ``t`` [s] (module docstring).
 
@@ -187,11 +195,13 @@ def com_height_schedule(
     into level ``j + 1`` by the quintic ``10u^3 - 15u^4 + 6u^5`` over the first ``blend_share``
     of the SSP (``u`` its phase there), and, if swing ``j`` lands higher than it lifts off, adds
     ``up_lift * sin^2(pi v)`` [m] (``v`` the SSP's phase: zero with zero speed at lift-off and
-    landing). Flat ground: the ground height everywhere.
+    landing); ``down_lift`` the same for a swing landing lower. Flat ground: the ground height
+    everywhere.
     """
     beta = in_range("com_rise_fraction", rise_fraction, 0.0, 1.0, error=ParameterError)
     share = in_range("com_blend_share", blend_share, 0.0, 1.0, low_open=True, error=ParameterError)
     lift = in_range("swing_up_com_lift", up_lift, 0.0, 0.05, error=ParameterError)
+    drop_lift = in_range("swing_down_com_lift", down_lift, 0.0, 0.05, error=ParameterError)
     t = np.asarray(t, dtype=float)
     z = [f.position[2] for f in plan.footsteps]
     levels = [min(z[j], z[j + 1]) + beta * abs(z[j + 1] - z[j]) for j in range(plan.n_swings + 1)]
@@ -203,9 +213,10 @@ def com_height_schedule(
         q = u**3 * (10.0 - 15.0 * u + 6.0 * u**2)
         m = t >= t0
         out[m] = levels[j] + (levels[j + 1] - levels[j]) * q[m]
-        if lift > 0.0 and z[j + 2] > z[j] + 1e-9:
+        extra = lift if z[j + 2] > z[j] + 1e-9 else drop_lift if z[j + 2] < z[j] - 1e-9 else 0.0
+        if extra > 0.0:
             during = (t >= t0) & (t <= t1)
-            out[during] += lift * np.sin(math.pi * (t[during] - t0) / (t1 - t0)) ** 2
+            out[during] += extra * np.sin(math.pi * (t[during] - t0) / (t1 - t0)) ** 2
     return out
 
 
@@ -359,8 +370,8 @@ class WalkingController:
         heel_off_share: how long before lift-off the heel of a swing up starts rising, as a
             share of the swing's duration, in [0, 1]; it must fit in the double support.
         swing_rise_end: swing phase by which a swing up has done its vertical travel, (0, 1].
-        swing_up_com_lift: extra CoM height over a swing up's single support [m], in
-            [0, 0.05] (module docstring).
+        swing_up_com_lift, swing_down_com_lift: extra CoM height over the single support of a
+            swing up / down [m], in [0, 0.05] (module docstring).
         com_blend_share: share of the single support over which the CoM passes to the next
             level, (0, 1].
     """
@@ -389,6 +400,7 @@ class WalkingController:
         heel_off_share: float = DEFAULT_HEEL_OFF_SHARE,
         swing_rise_end: float = DEFAULT_SWING_RISE_END,
         swing_up_com_lift: float = DEFAULT_SWING_UP_COM_LIFT_M,
+        swing_down_com_lift: float = DEFAULT_SWING_DOWN_COM_LIFT_M,
         com_blend_share: float = DEFAULT_COM_BLEND_SHARE,
     ) -> None:
         if not isinstance(plan, FootstepPlan):
@@ -442,6 +454,9 @@ class WalkingController:
         )
         self.swing_up_com_lift = in_range(
             "swing_up_com_lift", swing_up_com_lift, 0.0, 0.05, error=ParameterError
+        )
+        self.swing_down_com_lift = in_range(
+            "swing_down_com_lift", swing_down_com_lift, 0.0, 0.05, error=ParameterError
         )
         self.initial_pose = dict(crouch_pose() if initial_pose is None else initial_pose)
         h0, self.com_offset, self.pelvis_tilt = walking_com_height(self.initial_pose)
@@ -500,8 +515,9 @@ class WalkingController:
             com[m], vel[m], acc[m] = tw.com[m], tw.com_velocity[m], tw.com_acceleration[m]
             jerk[m], zmp[m] = tw.com_jerk[m], tw.zmp[m]
         com_z[:] = self.com_height + com_height_schedule(
-            self.plan, times, self.com_rise_fraction, self.com_blend_share, self.swing_up_com_lift
-        )
+            self.plan, times, self.com_rise_fraction, self.com_blend_share,
+            self.swing_up_com_lift, self.swing_down_com_lift,
+        )  # fmt: skip
         first = self.step_trajectories[0]
         self.trajectory = dataclasses.replace(
             first,

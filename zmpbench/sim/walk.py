@@ -476,6 +476,7 @@ def simulate_walk(
             "swing_toe_end": ctrl.swing_toe_end,
             "swing_rise_end": ctrl.swing_rise_end,
             "swing_up_com_lift": ctrl.swing_up_com_lift,
+            "swing_down_com_lift": ctrl.swing_down_com_lift,
         },
     )
 
