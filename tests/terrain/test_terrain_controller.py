@@ -378,3 +378,18 @@ def test_a_heel_off_longer_than_the_double_support_is_refused():
     t = get_terrain("stairs_up", n_steps=2)
     with pytest.raises(zmpbench.ParameterError, match=r"heel_off_share = 0\.5 .*double support"):
         WalkingController(terrain_plan(t), "convolution_sum", terrain=t, heel_off_share=0.5)
+
+
+@pytest.mark.parametrize(
+    ("name", "value"),
+    [
+        ("swing_toe_pitch_deg", 50.0), ("swing_toe_pitch_deg", -1.0), ("swing_toe_end", 0.2),
+        ("swing_toe_end", 1.5), ("heel_off_share", -0.1), ("swing_rise_end", 0.0),
+        ("swing_up_com_lift", 0.06), ("swing_down_com_lift", -0.001),
+    ],
+)  # fmt: skip
+def test_bad_swing_up_settings_raise_naming_the_keyword(name, value):
+    """Each climbing setting out of its range is a ParameterError naming it and its value."""
+    t = get_terrain("stairs_up", n_steps=2)
+    with pytest.raises(zmpbench.ParameterError, match=rf"{name} = {value}"):
+        WalkingController(terrain_plan(t), "convolution_sum", terrain=t, **{name: value})
