@@ -204,11 +204,10 @@ def load_params_file(path: Path) -> dict[str, Any]:
         raise ValidationError("--params-file", str(path), "an existing file")
     suffix = path.suffix.lower()
     if suffix == ".toml":
-        if sys.version_info < (3, 11):
-            raise ValidationError(
-                "--params-file", str(path), "a YAML file on Python < 3.11 (TOML needs tomllib)"
-            )
-        import tomllib
+        if sys.version_info >= (3, 11):
+            import tomllib
+        else:  # the same parser, as a package (a dependency on Python 3.10 only)
+            import tomli as tomllib
 
         try:
             data = tomllib.loads(path.read_text(encoding="utf-8"))
