@@ -87,7 +87,8 @@ none of them does anything:
   1.1 deg or more on the swings up (more does not help: the stance legs limit then). Measured
   walks are in ``docs/terrain.md``.
 * **Swing down** keeps the sole's toe-down pitch of 10 deg (:data:`DOWN_SWING_TOE_PITCH_DEG`)
-  times :func:`toe_bump` (peak at 30 % of the swing, zero at both ends, about the sole centre):
+  times :func:`swing.toe_off_bump` (peak at 30 % of the swing, zero at both ends, about the
+  sole centre):
   the rear foot leaving a higher tread or a slope passes -60 deg otherwise. Its CoM rises
   ``swing_down_com_lift`` (5 mm) more over the single support, ``sin^2`` like a swing up's:
   the stance hip then leans less for the same lateral sway. Without it the MPC's wider sway
@@ -161,6 +162,8 @@ DEFAULT_HEEL_OFF_SHARE = 0.1
 DEFAULT_SWING_RISE_END = 0.45
 #: Toe-down pitch added to a swing down or across at 30 % of the swing [deg] (module docstring).
 DOWN_SWING_TOE_PITCH_DEG = 10.0
+#: Swing phase at which that pitch peaks.
+DOWN_SWING_TOE_PEAK = 0.3
 #: The pivot of the heel-off: the front sensor pads' line, ahead of the sole centre [m].
 TOE_PIVOT_AHEAD_M = SENSOR_OFFSETS_M[0][0]
 #: Most the controller raises a swing's clearance bump above ``swing_height`` [m].
@@ -168,16 +171,6 @@ MAX_EXTRA_SWING_M = 0.1
 #: A rise of the terrain under the sole's path by more than this between samples 2 mm apart
 #: counts as an edge [m] (a slope would need 26 deg).
 EDGE_STEP_M = 0.001
-
-
-def toe_bump(u: np.ndarray, peak: float = 0.3) -> np.ndarray:
-    """Unit bump of the swing foot's toe-down pitch: ``sin^2(pi u / (2 peak))`` up to ``u = peak``,
-    ``cos^2(pi (u - peak) / (2 (1 - peak)))`` after; 0 with zero slope at both ends, 1 at the
-    peak (C1)."""
-    uu = np.asarray(u, dtype=float)
-    rise = np.sin(0.5 * math.pi * np.clip(uu / peak, 0.0, 1.0)) ** 2
-    fall = np.cos(0.5 * math.pi * np.clip((uu - peak) / (1.0 - peak), 0.0, 1.0)) ** 2
-    return np.where(uu <= peak, rise, fall)
 
 
 def com_height_schedule(
@@ -481,6 +474,9 @@ class WalkingController:
     # -- segments and frames ---------------------------------------------------------------------
     def segment_frames(self) -> list[tuple[float, float, Frame]]:
         """(start, end, T) of each planning segment [s] (module docstring, step 2)."""
+        cached = getattr(self, "_segments", None)
+        if cached is not None:
+            return list(cached)
         b = self.phase_times
         fs = self.plan.footsteps
         n = self.plan.n_swings
@@ -494,6 +490,7 @@ class WalkingController:
         if not self.plan_per_step:
             first = out[0][2]
             out = [(a, e, first) for a, e, _ in out]
+        self._segments = tuple(out)  # the plan and plan_per_step are fixed after __init__
         return out
 
     def _generate(self) -> None:
@@ -659,7 +656,8 @@ class WalkingController:
             )
             return frame.to_world(path), frame.rotation @ rot
         path = swing.terrain_swing_positions(p0, p1, h, uu, window)
-        ang[:, 1] += math.radians(DOWN_SWING_TOE_PITCH_DEG) * toe_bump(uu)
+        bump = swing.toe_off_bump(uu, 0.0, DOWN_SWING_TOE_PEAK, 1.0)
+        ang[:, 1] += math.radians(DOWN_SWING_TOE_PITCH_DEG) * bump
         return frame.to_world(path), frame.rotation @ rpy_matrices(ang)
 
     def _profile_under_path(self, src, dst) -> np.ndarray:

@@ -481,19 +481,14 @@ def simulate_walk(
     )
 
 
-#: Keywords of :class:`WalkingController` that ``controller_options`` may not set (they are
-#: :func:`simulate_walk`'s own arguments).
-_OWN = {"plan", "generator", "generator_params", "generator_dt", "physics_dt", "com_height",
-        "swing_height", "reference_shape", "ik_dt", "pelvis_mode", "plan_per_step", "terrain",
-        "initial_pose", "com_rise_fraction", "swing_window"}  # fmt: skip
-
-
 def _controller_options(options: Mapping[str, Any] | None) -> dict[str, Any]:
     """``controller_options`` checked against :class:`WalkingController`'s keywords."""
     import inspect
 
     opts = dict(options or {})
-    known = set(inspect.signature(WalkingController.__init__).parameters) - {"self"} - _OWN
+    # simulate_walk sets these itself (its own arguments; the generator it calls generator_name)
+    own = set(inspect.signature(simulate_walk).parameters) | {"self", "generator"}
+    known = set(inspect.signature(WalkingController.__init__).parameters) - own
     for name in opts:
         if name not in known:
             raise ParameterError(
