@@ -5,6 +5,7 @@ Data flow: :class:`FootstepPlan` -> :func:`zmp_reference` -> a generator from
 """
 
 from zmpbench.errors import (
+    CapabilityError,
     JerkBoundError,
     ParameterError,
     PlanError,
@@ -18,7 +19,10 @@ from zmpbench.lipm import GRAVITY, LIPM, CartTable
 from zmpbench.plan import FootShape, Footstep, FootstepPlan, dsp_duration, max_zmp_speed
 from zmpbench.reference import ZmpReference, polygon_halfspaces, polygon_margin, zmp_reference
 from zmpbench.registry import (
+    Capabilities,
+    CoMState,
     CoMStates,
+    GeneratorSession,
     PatternGenerator,
     generator_class,
     get_generator,
@@ -32,8 +36,12 @@ __version__ = "0.1.0"
 __all__ = [
     "GRAVITY",
     "LIPM",
+    "CapabilityError",
+    "Capabilities",
     "CartTable",
+    "CoMState",
     "CoMStates",
+    "GeneratorSession",
     "FootShape",
     "Footstep",
     "FootstepPlan",

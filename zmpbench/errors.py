@@ -73,6 +73,22 @@ class UnknownGeneratorError(UnknownNameError):
     kind = "generator"
 
 
+class CapabilityError(ZmpBenchError, TypeError):
+    """A generator was asked for something it cannot do (see ``PatternGenerator.capabilities``).
+
+    Attributes:
+        generator: the generator's name.
+        capability: the capability asked for (e.g. ``"replans_from_state"``).
+        why: why it lacks it.
+    """
+
+    def __init__(self, generator: str, capability: str, why: str) -> None:
+        self.generator = generator
+        self.capability = capability
+        self.why = why
+        super().__init__(f"generator {generator!r} has no capability {capability!r}: {why}")
+
+
 class SolverError(ZmpBenchError):
     """A numerical solver failed or reported the problem infeasible.
 

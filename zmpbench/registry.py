@@ -7,6 +7,22 @@ set-up for one model and sampling period) and :meth:`PatternGenerator.compute` (
 every sample). :meth:`PatternGenerator.generate` is the template that times both and returns a
 :class:`~zmpbench.trajectory.Trajectory`.
 
+**The tick interface.** A generator that can run as a controller runs it sets
+``capabilities.online`` and implements :meth:`PatternGenerator.session`, which returns a
+:class:`GeneratorSession` for one walk: ``session.step(k, state)`` gives the CoM states of the
+samples ``k .. k + session.period_samples - 1`` (one generator tick). With ``state=None`` the
+session continues from its own model state, so stepping a session over the whole reference
+equals :meth:`PatternGenerator.compute` (tested for every online generator in the registry).
+A generator that also sets ``capabilities.replans_from_state`` accepts a measured
+:class:`CoMState` at sample ``k`` and plans the tick from it: this is what the walking
+controller's ``feedback="replan"`` uses. Generators computed ahead of time (the acausal
+convolution sum) set neither flag and are walked open loop ("plan once, then read the plan").
+
+:class:`Capabilities` are what the shared registry tests read instead of assuming that every
+generator tracks the reference: ``online``, ``replans_from_state``, ``chooses_footsteps`` (the
+trajectory carries footsteps the generator chose), ``varies_height`` (the CoM states carry a
+height) and ``baseline`` (a negative control, not a pattern generator).
+
 Generators are found through the entry-point group ``zmpbench.generators`` (the built-in ones are
 registered that way too, so this module imports none of them) or :func:`register` at run time.
 """
@@ -22,7 +38,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from zmpbench.errors import ParameterError, UnknownGeneratorError
+from zmpbench.errors import CapabilityError, ParameterError, UnknownGeneratorError
 from zmpbench.lipm import LIPM
 from zmpbench.reference import ZmpReference
 from zmpbench.trajectory import Trajectory
@@ -35,6 +51,10 @@ class CoMStates:
     """What :meth:`PatternGenerator.compute` returns: per sample (n, 2) arrays.
 
     ``zmp`` is the ZMP of the generator's own model (e.g. ``C X`` of the cart-table model).
+    ``com_height`` (n,) [m], for a generator that plans the CoM height (``varies_height``),
+    is the CoM's height above the reference frame's origin; None: the model's constant height.
+    ``footsteps``, for a generator that ``chooses_footsteps``, are the footsteps it chose
+    (:class:`~zmpbench.plan.Footstep`, in the reference's frame); None: the plan's.
     """
 
     com: np.ndarray
@@ -42,6 +62,74 @@ class CoMStates:
     com_acceleration: np.ndarray
     com_jerk: np.ndarray
     zmp: np.ndarray
+    com_height: np.ndarray | None = None
+    footsteps: tuple | None = None
+
+
+@dataclasses.dataclass(frozen=True)
+class Capabilities:
+    """What a generator can do (module docstring), read by the shared registry tests and the
+    walking controller.
+
+    Attributes:
+        online: it can run tick by tick (:meth:`PatternGenerator.session`).
+        replans_from_state: a session step accepts a measured :class:`CoMState`.
+        chooses_footsteps: it chooses footsteps (``CoMStates.footsteps``).
+        varies_height: it plans the CoM height (``CoMStates.com_height``).
+        baseline: a negative control for comparisons, not a pattern generator; it need not
+            track the reference.
+    """
+
+    online: bool = False
+    replans_from_state: bool = False
+    chooses_footsteps: bool = False
+    varies_height: bool = False
+    baseline: bool = False
+
+
+@dataclasses.dataclass(frozen=True)
+class CoMState:
+    """A CoM state a re-planning generator starts a tick from, in the reference's frame.
+
+    Attributes:
+        position: CoM (x, y) [m].
+        velocity: (x, y) [m/s].
+        acceleration: (x, y) [m/s^2], or None: the generator keeps its own (the walking
+            controller passes the last commanded acceleration, since a robot measures no CoM
+            acceleration directly).
+    """
+
+    position: np.ndarray
+    velocity: np.ndarray
+    acceleration: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        for name in ("position", "velocity", "acceleration"):
+            v = getattr(self, name)
+            if v is None and name == "acceleration":
+                continue
+            arr = np.asarray(v, dtype=float).reshape(-1)
+            if arr.shape != (2,) or not np.all(np.isfinite(arr)):
+                raise ParameterError(f"CoMState.{name}", v, "two finite numbers (x, y)")
+            object.__setattr__(self, name, arr)
+
+
+class GeneratorSession(ABC):
+    """One walk of an online generator, tick by tick (module docstring).
+
+    Attributes:
+        period_samples: reference samples per tick (e.g. the MPC period over the reference's dt).
+    """
+
+    period_samples: int = 1
+
+    @abstractmethod
+    def step(self, k: int, state: CoMState | None = None) -> CoMStates:
+        """CoM states of samples ``k .. k + period_samples - 1`` (fewer at the reference's end),
+        the first row being the state at sample ``k``: ``state`` if given (a generator with
+        ``replans_from_state``), else the session's own prediction. ``k`` must be the next tick's
+        first sample (ticks run in order; a re-planning session may also be restarted at any
+        ``k`` with a state)."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -58,6 +146,7 @@ class PatternGenerator(ABC):
 
     name: ClassVar[str] = ""
     Params: ClassVar[type] = NoParams
+    capabilities: ClassVar[Capabilities] = Capabilities()
 
     def __init__(self, **params: Any) -> None:
         known = {f.name for f in dataclasses.fields(self.Params)}
@@ -95,6 +184,10 @@ class PatternGenerator(ABC):
     def compute_online(self, reference: ZmpReference, model: LIPM, prepared: Any) -> CoMStates:
         """Like :meth:`compute`, one control tick at a time. Default: the offline computation."""
         return self.compute(reference, model, prepared)
+
+    def session(self, reference: ZmpReference, model: LIPM, prepared: Any) -> GeneratorSession:
+        """A tick-by-tick session over ``reference`` (``capabilities.online``)."""
+        raise CapabilityError(self.name, "online", "it is computed ahead of time (offline only)")
 
     def generate(self, reference: ZmpReference, model: LIPM, online: bool = False) -> Trajectory:
         """Generate the CoM trajectory that tracks ``reference`` on ``model``, timed."""
