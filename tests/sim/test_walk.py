@@ -7,11 +7,12 @@ import pytest
 
 import zmpbench
 from zmpbench import FootstepPlan
+from zmpbench.robots import get_robot
 from zmpbench.robots.hoap2 import sensors
 from zmpbench.robots.hoap2.world import HoapWorld
 from zmpbench.sim import Push, paper_plan, simulate_walk
 from zmpbench.sim.controller import WalkingController, walking_com_height
-from zmpbench.sim.walk import _Probe
+from zmpbench.sim.pybullet_world import PyBulletWorld
 
 H = walking_com_height()[0]
 
@@ -36,19 +37,22 @@ def test_walking_com_height_matches_pybullet():
     np.testing.assert_allclose(com[:2], ctrl.reference.zmp[0], atol=2.5e-3)
 
 
-def test_probe_reads_the_model_sensors():
-    """The one-call probe gives the pad forces, ZMP and CoM of sensors.sensor_zmp and world.com (1e-8 m)."""
+def test_world_read_matches_the_model_sensors():
+    """The engine world's one-call measurement equals the sensor module's pad forces, ZMP and the
+    world's CoM, on the same standing robot after 200 steps."""
     ctrl = WalkingController(short_plan(1), "convolution_sum")
-    with HoapWorld(position_gain=0.2) as w:
-        w.reset_pose(ctrl.initial_joint_angles(), base_pose=ctrl.initial_base())
-        w.step(200)
-        forces, pad_pos, _, com, *_ = _Probe(w).read()
+    with HoapWorld(position_gain=0.2) as w, PyBulletWorld(get_robot(), position_gain=0.2) as pw:
+        for world in (w, pw):
+            world.reset_pose(ctrl.initial_joint_angles(), base_pose=ctrl.initial_base())
+            world.step(200)
+        m = pw.read()
         reading = sensors.sensor_zmp(w)
+        forces, pad_pos = m.pad_forces, m.pad_positions
         np.testing.assert_allclose(
             forces, np.concatenate([reading.forces["L"], reading.forces["R"]]), atol=1e-9
         )
         np.testing.assert_allclose(forces @ pad_pos[:, :2] / forces.sum(), reading.both, atol=1e-8)
-        np.testing.assert_allclose(com, w.com(), atol=1e-8)
+        np.testing.assert_allclose(m.com, w.com(), atol=1e-8)
 
 
 def test_ik_knots_match_per_step_ik():
@@ -74,19 +78,20 @@ def test_unreachable_plan_is_reported_not_raised():
 
 
 def test_controller_options_reach_the_controller_and_unknown_ones_are_refused():
-    """``controller_options`` set WalkingController keywords (recorded in the settings); a name
-    the controller does not take, or one simulate_walk sets itself, raises naming it."""
+    """``controller_options`` set walk settings by their flat names (recorded in the settings);
+    an unknown name, or a value out of range, raises naming it."""
     res = simulate_walk(
         short_plan(1), "convolution_sum", max_time=0.05,
         controller_options={"heel_off_share": 0.05, "swing_toe_pitch_deg": 20.0},
     )  # fmt: skip
     assert res.settings["heel_off_share"] == 0.05
     assert res.settings["swing_toe_pitch_deg"] == pytest.approx(20.0)
-    for bad in ({"heel_of_share": 0.1}, {"physics_dt": 0.002}):
-        with pytest.raises(
-            zmpbench.ParameterError, match=rf"controller_options\['{next(iter(bad))}'\]"
-        ):
-            simulate_walk(short_plan(1), "convolution_sum", controller_options=bad)
+    assert res.settings.swing.heel_off_share == 0.05
+    with pytest.raises(zmpbench.ParameterError, match=r"controller_options\['heel_of_share'\]"):
+        simulate_walk(short_plan(1), "convolution_sum", controller_options={"heel_of_share": 0.1})
+    # a setting out of range names the flat name the caller used and the setting's path
+    with pytest.raises(zmpbench.ParameterError, match=r"physics_dt = 0\.02 .*timing\.physics_dt"):
+        simulate_walk(short_plan(1), "convolution_sum", controller_options={"physics_dt": 0.02})
 
 
 def test_determinism():

@@ -123,6 +123,13 @@ class Robot(ABC):
         """The model's whole-body CoM (3,) for joint angles ``pose`` [rad], in the pelvis frame,
         or in the world if ``base`` (the pelvis pose, 4x4) is given."""
 
+    @abstractmethod
+    def link_poses(
+        self, pose: Mapping[str, float], base: np.ndarray | None = None
+    ) -> dict[str, np.ndarray]:
+        """Every URDF link frame's pose (4x4) for joint angles ``pose`` [rad], relative to the
+        pelvis, or in the world if ``base`` (the pelvis pose) is given."""
+
     @property
     @abstractmethod
     def reach(self) -> float:

@@ -114,27 +114,21 @@ from typing import Any
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from zmpbench.checks import in_range, non_negative, positive
+from zmpbench.checks import in_range, positive
 from zmpbench.errors import ParameterError
 from zmpbench.frames import Frame, matrix_rpy, trajectory_frame
 from zmpbench.lipm import LIPM
 from zmpbench.plan import FootstepPlan
 from zmpbench.reference import ZmpReference, zmp_reference
 from zmpbench.registry import get_generator
-from zmpbench.robots.hoap2 import kinematics as kin
-from zmpbench.robots.hoap2.params import (
-    SENSOR_OFFSETS_M,
-    SOLE_CENTRE_AHEAD_M,
-    leg_joint_names,
-    walk_pose,
-)
+from zmpbench.robots import UnreachableError, get_robot
 from zmpbench.sim import swing
+from zmpbench.sim.settings import WalkSettings, split_flat
 from zmpbench.trajectory import Trajectory
 
 #: Plan feet -> kinematics sides.
 SIDES = {"left": "L", "right": "R"}
 FEET = ("left", "right")
-PELVIS_MODES = ("fixed_offset", "com_feedback")
 #: Share of the feet's height difference the CoM target has risen in double support (module
 #: docstring): 0 = H above the lower foot, 1 = above the higher.
 DEFAULT_COM_RISE_FRACTION = 0.35
@@ -164,8 +158,6 @@ DEFAULT_SWING_RISE_END = 0.45
 DOWN_SWING_TOE_PITCH_DEG = 10.0
 #: Swing phase at which that pitch peaks.
 DOWN_SWING_TOE_PEAK = 0.3
-#: The pivot of the heel-off: the front sensor pads' line, ahead of the sole centre [m].
-TOE_PIVOT_AHEAD_M = SENSOR_OFFSETS_M[0][0]
 #: Most the controller raises a swing's clearance bump above ``swing_height`` [m].
 MAX_EXTRA_SWING_M = 0.1
 #: A rise of the terrain under the sole's path by more than this between samples 2 mm apart
@@ -271,50 +263,12 @@ def trajectory_to_world(
     )
 
 
-#: Knee angle of the default standing pose [deg]: deep enough that a 0.1 m step is reachable
-#: while the CoM is still over the rear foot (hip-ankle distance <= 0.192 m of the 0.2 m reach).
-DEFAULT_KNEE_DEG = 70.0
-#: Forward pitch of the pelvis in the default pose [deg] (as the Webots walking crouch).
-DEFAULT_PELVIS_PITCH_DEG = 2.0
-
-
-def crouch_pose(
-    knee_deg: float = DEFAULT_KNEE_DEG, pelvis_pitch_deg: float = DEFAULT_PELVIS_PITCH_DEG
-) -> dict[str, float]:
-    """The walking crouch: ``params.walk_pose()`` with both knees at ``knee_deg`` [deg].
-
-    Hip pitch ``-knee/2`` and ankle pitch ``-knee/2 - pelvis_pitch`` keep the soles level with the
-    pelvis pitched ``pelvis_pitch_deg`` forward; arms as in ``walk_pose()``.
-    """
-    knee = in_range("knee_deg", knee_deg, 0.0, 129.0, error=ParameterError)
-    pitch = in_range("pelvis_pitch_deg", pelvis_pitch_deg, -30.0, 30.0, error=ParameterError)
-    q = walk_pose()
-    for s in ("r", "l"):
-        q[f"{s}leg_hip_pitch"] = math.radians(-knee / 2.0)
-        q[f"{s}leg_knee"] = math.radians(knee)
-        q[f"{s}leg_ankle_pitch"] = math.radians(-knee / 2.0 - pitch)
-    return q
-
-
 def walking_com_height(
-    pose: Mapping[str, float] | None = None,
+    pose: Mapping[str, float] | None = None, robot: Any = None
 ) -> tuple[float, np.ndarray, np.ndarray]:
-    """CoM height above the soles of a standing pose, from the model's forward kinematics.
-
-    Returns ``(H, offset, tilt)``: ``H`` [m] is the whole-body CoM's height above the (flat, level)
-    soles; ``offset`` (3,) [m] is the CoM in the pelvis frame; ``tilt`` (3, 3) is the pelvis
-    orientation when the soles are level. Default pose: :func:`crouch_pose` (H = 0.2363 m).
-    """
-    q = dict(crouch_pose() if pose is None else pose)
-    offset = kin.whole_body_com(q)
-    heights, tilts = [], []
-    for side in ("R", "L"):
-        sole = kin.leg_fk(side, [q.get(n, 0.0) for n in leg_joint_names(side)])
-        # world = pelvis * (sole level): pelvis rotation = sole_rot^T
-        tilt = sole[:3, :3].T
-        heights.append(float((tilt @ (offset - sole[:3, 3]))[2]))
-        tilts.append(tilt)
-    return float(np.mean(heights)), offset, tilts[0]
+    """``(H, offset, tilt)`` of a standing pose of ``robot`` (default HOAP-2): see
+    :meth:`zmpbench.robots.Robot.walking_com_height` (HOAP-2's crouch: H = 0.2363 m)."""
+    return (get_robot() if robot is None else robot).walking_com_height(pose)
 
 
 @dataclass(frozen=True)
@@ -333,40 +287,23 @@ class IKFailure:
 
 
 class WalkingController:
-    """Plans the whole walk ahead (the controller is open loop, as the paper's) and serves targets.
+    """Plans the whole walk once ("plan once, then read the plan") and serves joint targets;
+    with ``feedback.mode = "replan"`` the control loop (:mod:`zmpbench.sim.loop`) re-plans the
+    CoM from the measured state and solves the IK online from :attr:`knot_feet`.
 
     Args:
         plan: the footstep plan (world frame).
         generator: registered generator name.
         generator_params: its parameters (see the generator's ``Params``).
-        generator_dt: generator sampling period [s] (paper: 0.05).
-        physics_dt: physics period [s]; joint targets are served at this rate.
-        com_height: the CoM height H [m] the generator uses; default: the initial pose's
-            (:func:`walking_com_height`).
-        swing_height: swing-foot clearance [m].
-        reference_shape: ZMP transfer shape of :func:`zmpbench.zmp_reference`.
-        ik_dt: IK period [s], a multiple of ``physics_dt`` (module docstring).
-        pelvis_mode: ``"fixed_offset"`` (paper, Fig. 6) or ``"com_feedback"``.
-        initial_pose: standing joint angles [rad] (default :func:`crouch_pose`); the legs are
-            re-solved by IK, the other joints keep these angles.
-        plan_per_step: True: each step in its own T frame (the paper); False: the whole walk in
-            T of the first support foot (equal on flat ground; cheaper for slow generators).
+        settings: the walk's :class:`~zmpbench.sim.settings.WalkSettings` (timing, swing, CoM
+            height, the reference shape, per-step planning, the robot; the rest is the loop's).
+        robot: the :class:`~zmpbench.robots.Robot` (default: ``settings.robot``).
         terrain: the :class:`~zmpbench.terrain.Terrain` walked on (for the swing clearance);
             None: the plan's footsteps only.
-        com_rise_fraction: CoM height rule in double support (module docstring), in [0, 1].
-        swing_window: shares of the swing without horizontal motion after lift-off over an edge
-            up and before landing over an edge down (module docstring).
-        swing_toe_pitch_deg: a swing up's sole pitch, toe-down from the horizontal, at its
-            peak [deg], in [0, 45] (module docstring: heel-off).
-        swing_toe_peak, swing_toe_end: swing phases where that pitch peaks and where it is
-            gone, ``0 < peak < end <= 1``.
-        heel_off_share: how long before lift-off the heel of a swing up starts rising, as a
-            share of the swing's duration, in [0, 1]; it must fit in the double support.
-        swing_rise_end: swing phase by which a swing up has done its vertical travel, (0, 1].
-        swing_up_com_lift, swing_down_com_lift: extra CoM height over the single support of a
-            swing up / down [m], in [0, 0.05] (module docstring).
-        com_blend_share: share of the single support over which the CoM passes to the next
-            level, (0, 1].
+        initial_pose: standing joint angles [rad] (default: the robot's standing pose); the legs
+            are re-solved by IK, the other joints keep these angles.
+        **flat: settings by their flat names of earlier versions (``swing_height=0.03``,
+            :data:`~zmpbench.sim.settings.FLAT_NAMES`), applied over ``settings``.
     """
 
     def __init__(
@@ -374,93 +311,57 @@ class WalkingController:
         plan: FootstepPlan,
         generator: str,
         generator_params: Mapping[str, Any] | None = None,
+        settings: WalkSettings | None = None,
         *,
-        generator_dt: float = 0.05,
-        physics_dt: float = 0.001,
-        com_height: float | None = None,
-        swing_height: float = 0.02,
-        reference_shape: str = "linear",
-        ik_dt: float = 0.005,
-        pelvis_mode: str = "fixed_offset",
-        initial_pose: Mapping[str, float] | None = None,
-        plan_per_step: bool = True,
+        robot: Any = None,
         terrain: Any = None,
-        com_rise_fraction: float = DEFAULT_COM_RISE_FRACTION,
-        swing_window: tuple[float, float] = DEFAULT_SWING_WINDOW,
-        swing_toe_pitch_deg: float = DEFAULT_SWING_TOE_PITCH_DEG,
-        swing_toe_peak: float = DEFAULT_SWING_TOE_PEAK,
-        swing_toe_end: float = DEFAULT_SWING_TOE_END,
-        heel_off_share: float = DEFAULT_HEEL_OFF_SHARE,
-        swing_rise_end: float = DEFAULT_SWING_RISE_END,
-        swing_up_com_lift: float = DEFAULT_SWING_UP_COM_LIFT_M,
-        swing_down_com_lift: float = DEFAULT_SWING_DOWN_COM_LIFT_M,
-        com_blend_share: float = DEFAULT_COM_BLEND_SHARE,
+        initial_pose: Mapping[str, float] | None = None,
+        **flat: Any,
     ) -> None:
         if not isinstance(plan, FootstepPlan):
             raise ParameterError("plan", type(plan).__name__, "a FootstepPlan")
-        self.physics_dt = in_range("physics_dt", physics_dt, 1e-5, 0.01, error=ParameterError)
-        self.generator_dt = positive("generator_dt", generator_dt, ParameterError)
-        if self.generator_dt < self.physics_dt:
-            raise ParameterError("generator_dt", generator_dt, f">= physics_dt = {physics_dt:g} s")
-        self.ik_dt = positive("ik_dt", ik_dt, ParameterError)
-        ratio = self.ik_dt / self.physics_dt
-        if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
-            raise ParameterError(
-                "ik_dt", ik_dt, f"a whole multiple of physics_dt = {physics_dt:g} s"
-            )
-        self.ik_every = int(round(ratio))
-        self.swing_height = non_negative("swing_height", swing_height, ParameterError)
-        if pelvis_mode not in PELVIS_MODES:
-            raise ParameterError("pelvis_mode", pelvis_mode, f"one of {list(PELVIS_MODES)}")
-        self.pelvis_mode = pelvis_mode
-        self.plan_per_step = bool(plan_per_step)
+        if settings is None:
+            settings = WalkSettings()
+        elif not isinstance(settings, WalkSettings):
+            raise ParameterError("settings", type(settings).__name__, "a WalkSettings")
+        changes, unknown = split_flat(flat)
+        if unknown:
+            name = sorted(unknown)[0]
+            raise ParameterError(name, unknown[name], "a walk setting (WalkSettings.paths())")
+        self.settings = settings = settings.replace(changes)
+        self.robot = get_robot(settings.robot) if robot is None else robot
+        tm, sw, ch = settings.timing, settings.swing, settings.com_height
+        self.physics_dt = tm.physics_dt
+        self.generator_dt = tm.generator_dt
+        self.ik_dt = tm.ik_dt
+        self.ik_every = tm.ik_every
+        self.swing_height = sw.height
+        self.pelvis_mode = ch.pelvis_mode
+        self.plan_per_step = settings.plan_per_step
         self.terrain = terrain
-        self.com_rise_fraction = in_range(
-            "com_rise_fraction", com_rise_fraction, 0.0, 1.0, error=ParameterError
+        self.com_rise_fraction = ch.rise_fraction
+        self.swing_window = sw.window
+        self.com_blend_share = ch.blend_share
+        self.swing_toe_peak = sw.toe_peak
+        self.swing_toe_pitch = math.radians(sw.toe_pitch_deg)
+        self.swing_toe_end = sw.toe_end
+        self.heel_off_share = sw.heel_off_share
+        self.swing_rise_end = sw.rise_end
+        self.swing_up_com_lift = ch.swing_up_lift
+        self.swing_down_com_lift = ch.swing_down_lift
+        #: The heel-off's pivot: the front sensor pads' line, ahead of the sole centre [m].
+        self.toe_pivot = self.robot.sole.pad_offsets[0][0]
+        self.sole_ahead = self.robot.sole.centre_ahead
+        self.initial_pose = dict(
+            self.robot.standing_pose() if initial_pose is None else initial_pose
         )
-        try:
-            w0, w1 = (float(w) for w in swing_window)
-        except (TypeError, ValueError):
-            raise ParameterError("swing_window", swing_window, "two shares (start, end)") from None
-        if not (w0 >= 0.0 and w1 >= 0.0 and w0 + w1 < 1.0):
-            raise ParameterError("swing_window", swing_window, "two shares >= 0 summing to < 1")
-        self.swing_window = (w0, w1)
-        self.com_blend_share = in_range(
-            "com_blend_share", com_blend_share, 0.0, 1.0, low_open=True, error=ParameterError
-        )
-        self.swing_toe_peak = in_range(
-            "swing_toe_peak", swing_toe_peak, 0.0, 1.0, low_open=True, high_open=True,
-            error=ParameterError,
-        )  # fmt: skip
-        self.swing_toe_pitch = math.radians(
-            in_range("swing_toe_pitch_deg", swing_toe_pitch_deg, 0.0, 45.0, error=ParameterError)
-        )
-        self.swing_toe_end = in_range(
-            "swing_toe_end", swing_toe_end, self.swing_toe_peak, 1.0, low_open=True,
-            error=ParameterError,
-        )  # fmt: skip
-        self.heel_off_share = in_range(
-            "heel_off_share", heel_off_share, 0.0, 1.0, error=ParameterError
-        )
-        self.swing_rise_end = in_range(
-            "swing_rise_end", swing_rise_end, 0.0, 1.0, low_open=True, error=ParameterError
-        )
-        self.swing_up_com_lift = in_range(
-            "swing_up_com_lift", swing_up_com_lift, 0.0, 0.05, error=ParameterError
-        )
-        self.swing_down_com_lift = in_range(
-            "swing_down_com_lift", swing_down_com_lift, 0.0, 0.05, error=ParameterError
-        )
-        self.initial_pose = dict(crouch_pose() if initial_pose is None else initial_pose)
-        h0, self.com_offset, self.pelvis_tilt = walking_com_height(self.initial_pose)
-        self.com_height = (
-            h0 if com_height is None else positive("com_height", com_height, ParameterError)
-        )
+        h0, self.com_offset, self.pelvis_tilt = self.robot.walking_com_height(self.initial_pose)
+        self.com_height = h0 if ch.height is None else ch.height
         self.model = LIPM(self.com_height)
         self.generator_name = generator
         self.generator = get_generator(generator, **dict(generator_params or {}))
 
-        self.reference = zmp_reference(plan, self.generator_dt, reference_shape)
+        self.reference = zmp_reference(plan, self.generator_dt, settings.reference_shape)
         self.plan: FootstepPlan = self.reference.plan  # DSPs possibly grown for the shape
         self.phase_times = self.plan.phase_times()
         self._check_heel_off()
@@ -652,7 +553,7 @@ class WalkingController:
         if self.is_swing_up(j):
             path = swing.terrain_swing_positions(p0, p1, h, uu, window, self.swing_rise_end)
             path, rot = swing.pitch_about(
-                path, rpy_matrices(ang), self.toe_off_profile(j, uu), TOE_PIVOT_AHEAD_M
+                path, rpy_matrices(ang), self.toe_off_profile(j, uu), self.toe_pivot
             )
             return frame.to_world(path), frame.rotation @ rot
         path = swing.terrain_swing_positions(p0, p1, h, uu, window)
@@ -702,7 +603,7 @@ class WalkingController:
                     # the heel-off: the foot still at its footstep, pitched about its front pads
                     pos[heel], rot[heel] = swing.pitch_about(
                         pos[heel], rot[heel], self.toe_off_profile(j, u_all[heel]),
-                        TOE_PIVOT_AHEAD_M,
+                        self.toe_pivot,
                     )  # fmt: skip
                 during = (t >= t_lift) & (t < t_land)
                 if not np.any(during):
@@ -710,6 +611,18 @@ class WalkingController:
                 pos[during], rot[during] = self._swing_pose(j, u_all[during])
             out[foot] = (pos, rot)
         return out
+
+    def sole_pose(self, foot: str, t: float) -> np.ndarray:
+        """The commanded sole-centre pose (4x4, world) of ``foot`` at time ``t`` [s]."""
+        pos, rot = self.feet_poses(np.array([float(t)]))[foot]
+        out = np.eye(4)
+        out[:3, :3], out[:3, 3] = rot[0], pos[0]
+        return out
+
+    def solve_legs_at(self, knot: int, pelvis_p: np.ndarray) -> np.ndarray:
+        """The 12 leg angles (right, then left) at IK knot ``knot`` for the pelvis at
+        ``pelvis_p`` [m] (the knot's pelvis rotation and feet); raises ``UnreachableError``."""
+        return self._solve_legs(pelvis_p, self.all_knot_rots[knot], self.all_knot_feet, knot)
 
     # -- pelvis and IK ------------------------------------------------------------------------
     def _pelvis_rotations(self, feet: dict[str, tuple[np.ndarray, np.ndarray]]) -> np.ndarray:
@@ -726,11 +639,11 @@ class WalkingController:
         rt = pelvis_r.T
         for i, foot in enumerate(("right", "left")):
             pos, rot = feet[foot][0][k], feet[foot][1][k]
-            ee = pos - rot @ np.array([SOLE_CENTRE_AHEAD_M, 0.0, 0.0])
+            ee = pos - rot @ np.array([self.sole_ahead, 0.0, 0.0])
             target = np.eye(4)
             target[:3, :3] = rt @ rot
             target[:3, 3] = rt @ (ee - pelvis_p)
-            q[6 * i : 6 * i + 6] = kin.leg_ik(SIDES[foot], target)
+            q[6 * i : 6 * i + 6] = self.robot.leg_ik(SIDES[foot], target)
         return q
 
     def _com_corrections(self) -> np.ndarray:
@@ -740,19 +653,19 @@ class WalkingController:
         rots = self._pelvis_rotations(feet)
         corr = np.zeros((t.size, 3))
         others = {k: v for k, v in self.initial_pose.items() if not k.startswith(("rleg", "lleg"))}
-        names = leg_joint_names("R") + leg_joint_names("L")
+        names = self.leg_joint_names
         for k in range(t.size):
             target = self.com_samples[k]
             for _ in range(2):
                 p = target - rots[k] @ self.com_offset + corr[k]
                 try:
                     q = self._solve_legs(p, rots[k], feet, k)
-                except kin.UnreachableError:
+                except UnreachableError:
                     break
                 base = np.eye(4)
                 base[:3, :3], base[:3, 3] = rots[k], p
                 pose = dict(others, **dict(zip(names, q, strict=True)))
-                corr[k] += target - kin.whole_body_com(pose, base)
+                corr[k] += target - self.robot.whole_body_com(pose, base)
         return corr
 
     def _joint_targets(self) -> None:
@@ -766,12 +679,15 @@ class WalkingController:
         if self.pelvis_mode == "com_feedback":
             corr = CubicSpline(self.reference.times, self._com_corrections(), axis=0)(tk)
             pelvis = pelvis + corr
+        #: Every IK knot's time [s], feet and pelvis rotation over the whole plan (the online IK
+        #: of a re-planning walk reads them; the feet and the pelvis turn do not depend on the CoM).
+        self.all_knot_times, self.all_knot_feet, self.all_knot_rots = tk, feet, rots
         q = np.empty((n_knots, 12))
         self.ik_error: IKFailure | None = None
         for k in range(n_knots):
             try:
                 q[k] = self._solve_legs(pelvis[k], rots[k], feet, k)
-            except kin.UnreachableError as exc:
+            except UnreachableError as exc:
                 self.ik_error = IKFailure(float(tk[k]), exc.side, str(exc))
                 n_knots = k
                 break
@@ -837,10 +753,10 @@ class WalkingController:
         q = self.knot_q[k]
         legs = {"right": q[:6], "left": q[6:]}
         ahead = np.eye(4)
-        ahead[0, 3] = SOLE_CENTRE_AHEAD_M
+        ahead[0, 3] = self.sole_ahead
 
         def sole_centre(foot: str) -> np.ndarray:
-            return kin.leg_fk(SIDES[foot], legs[foot]) @ ahead
+            return self.robot.leg_fk(SIDES[foot], legs[foot]) @ ahead
 
         s_sup = sole_centre(support.foot)
         s_sw = sole_centre(moving.foot)
@@ -851,7 +767,7 @@ class WalkingController:
         swing_t = t_from_f @ in_f
         pose = dict(self.initial_pose)
         pose.update(dict(zip(self.leg_joint_names, q, strict=True)))
-        com_pelvis = np.append(kin.whole_body_com(pose), 1.0)
+        com_pelvis = np.append(self.robot.whole_body_com(pose), 1.0)
         com_t = t_from_f @ (np.linalg.inv(s_sup) @ com_pelvis)
         return swing_t[:3, 3], swing_t[:3, :3], com_t[:3]
 
@@ -859,7 +775,7 @@ class WalkingController:
     @property
     def leg_joint_names(self) -> tuple[str, ...]:
         """The 12 leg joints in the column order of :meth:`leg_targets`: right leg, then left."""
-        return leg_joint_names("R") + leg_joint_names("L")
+        return self.robot.leg_joint_names("R") + self.robot.leg_joint_names("L")
 
     def leg_targets(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Leg joint position [rad] and velocity [rad/s] targets (n, 12) at times ``t`` [s]."""

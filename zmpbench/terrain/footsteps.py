@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -97,31 +98,28 @@ def pair_reachable(
     com_height: float | None = None,
     rise_fraction: float | None = None,
     phases: Sequence[float] = DSP_PHASES,
-    knee_deg: float | None = None,
+    pose: dict[str, float] | None = None,
+    robot: Any = None,
 ) -> str | None:
-    """Whether the HOAP-2 legs reach both feet of a double support; None if so, else the limit.
+    """Whether the robot's legs (default HOAP-2) reach both feet of a double support from its
+    standing pose ``pose`` (default the robot's); None if so, else the limit.
 
     The CoM is put at each phase of ``phases`` of the way from the rear to the front sole centre
     along the walking direction (midway between them across it: the lateral sway is left out),
     at the controller's double-support height (``H`` above the lower foot plus
     ``rise_fraction`` of the height difference, :func:`zmpbench.sim.controller.com_height_schedule`),
-    the pelvis at the walking crouch's CoM offset and tilt (:func:`walking_com_height`), and both
+    the pelvis at the standing pose's CoM offset and tilt (``robot.walking_com_height``), and both
     legs are solved by the closed-form IK. Returns the first
-    :class:`~zmpbench.robots.hoap2.kinematics.UnreachableError` limit met (e.g. ``"reach"``,
+    :class:`~zmpbench.robots.UnreachableError` limit met (e.g. ``"reach"``,
     ``"rleg_ankle_pitch"``) with the phase, or None.
     """
-    from zmpbench.robots.hoap2 import kinematics as kin
-    from zmpbench.robots.hoap2.params import SOLE_CENTRE_AHEAD_M
-    from zmpbench.sim.controller import (
-        DEFAULT_COM_RISE_FRACTION,
-        crouch_pose,
-        walking_com_height,
-    )
+    from zmpbench.robots import UnreachableError, get_robot
+    from zmpbench.sim.settings import ComHeightSettings
 
-    pose = crouch_pose() if knee_deg is None else crouch_pose(knee_deg)
-    h0, offset, tilt = walking_com_height(pose)
+    robot = get_robot() if robot is None else robot
+    h0, offset, tilt = robot.walking_com_height(pose)
     H = h0 if com_height is None else positive("com_height", com_height, TerrainError)
-    beta = DEFAULT_COM_RISE_FRACTION if rise_fraction is None else float(rise_fraction)
+    beta = ComHeightSettings().rise_fraction if rise_fraction is None else float(rise_fraction)
     pa, pb = np.asarray(rear.position), np.asarray(front.position)
     z_low, dz = min(pa[2], pb[2]), abs(pb[2] - pa[2])
     heading = math.atan2(
@@ -139,13 +137,13 @@ def pair_reachable(
         pelvis = com - r_pelvis @ offset
         for st in (rear, front):
             rot = rpy_matrix(st.roll, st.pitch, st.yaw)
-            ee = np.asarray(st.position) - rot @ np.array([SOLE_CENTRE_AHEAD_M, 0.0, 0.0])
+            ee = np.asarray(st.position) - rot @ np.array([robot.sole.centre_ahead, 0.0, 0.0])
             target = np.eye(4)
             target[:3, :3] = r_pelvis.T @ rot
             target[:3, 3] = r_pelvis.T @ (ee - pelvis)
             try:
-                kin.leg_ik(sides[st.foot], target)
-            except kin.UnreachableError as exc:
+                robot.leg_ik(sides[st.foot], target)
+            except UnreachableError as exc:
                 return f"{exc.limit} at CoM phase {ph:g} ({st.foot} foot)"
     return None
 

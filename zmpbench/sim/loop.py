@@ -1,0 +1,292 @@
+"""The control loop: sense -> estimate -> plan (generator tick) -> stabilize -> IK -> act -> step.
+
+:func:`run_loop` drives a :class:`~zmpbench.sim.world.World` with a
+:class:`~zmpbench.sim.controller.WalkingController` and records what :class:`WalkResult` keeps.
+At every control tick (``timing.control_dt``, default every physics step):
+
+1. **sense**: the last :class:`~zmpbench.sim.world.Measurement`;
+2. **estimate**: the estimator's :class:`~zmpbench.sim.estimation.StateEstimate`, only when
+   something reads it (re-planning, or a stabilizer that is not the identity);
+3. **plan**: open loop reads the plan computed once (:class:`WalkingController`); with
+   ``feedback.mode = "replan"``, at each generator tick the generator's session plans the tick
+   from the estimated CoM (:class:`OnlineTargets`);
+4. **stabilize**: the CoM command passes through the stabilizer (the identity by default);
+5. **IK**: open loop with the identity reads the precomputed joint-target spline (so its numbers
+   are those of the plan-ahead controller, bit for bit); otherwise the legs are solved online
+   at the IK knots and interpolated linearly between them;
+6. **act**: the leg servos' targets; pushes; one physics step.
+
+A fall ends the loop (the pelvis too low or tilted, a non-foot link on the ground), as does an IK
+target out of reach; both are results, recorded with their time and reason.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from zmpbench.errors import CapabilityError, ParameterError
+from zmpbench.frames import Frame
+from zmpbench.registry import CoMState
+from zmpbench.robots import UnreachableError
+from zmpbench.sim.controller import reference_in_frame
+from zmpbench.sim.estimation import CONTACT_THRESHOLD_N
+from zmpbench.sim.settings import WalkSettings
+
+
+class OnlineTargets:
+    """The CoM command and the leg angles computed during the walk (re-planning or a
+    stabilizer), from the controller's plan, feet and pelvis rotations.
+
+    The command between generator samples is the generator model's own motion: from sample ``j``
+    with state (c, v, a) and jerk u, ``c + v t + a t^2/2 + u t^3/6`` (the cart-table models of
+    preview control and the MPC hold the jerk over a sample). Before the first re-plan it is the
+    plan's CoM spline. The height is the plan's height schedule.
+    """
+
+    def __init__(self, ctrl: Any, replan: bool) -> None:
+        self.ctrl = ctrl
+        self.replan_enabled = replan
+        traj = ctrl.trajectory
+        self.dt = ctrl.generator_dt
+        self.rows = {
+            "com": np.array(traj.com), "vel": np.array(traj.com_velocity),
+            "acc": np.array(traj.com_acceleration), "jerk": np.array(traj.com_jerk),
+        }  # fmt: skip
+        self.replanned_from: int | None = None
+        self.n = len(ctrl.reference)
+        self._sessions: dict[bytes, tuple[Frame, Any]] = {}
+        self._prepared = None
+        self._knot_q: dict[int, np.ndarray] = {}
+        self.replans = 0
+        if replan:
+            gen = ctrl.generator
+            caps = gen.capabilities
+            if not caps.replans_from_state:
+                raise CapabilityError(
+                    gen.name, "replans_from_state",
+                    "feedback.mode='replan' needs a generator that plans from a measured state",
+                )  # fmt: skip
+            if ctrl.pelvis_mode != "fixed_offset":
+                raise ParameterError(
+                    "com_height.pelvis_mode", ctrl.pelvis_mode, "'fixed_offset' when re-planning"
+                )
+            self._prepared = gen.setup(ctrl.model, ctrl.reference.dt)
+            self.period = gen.session(ctrl.reference, ctrl.model, self._prepared).period_samples
+
+    # -- generator ticks ---------------------------------------------------------------------
+    def frame_at(self, t: float) -> Frame:
+        for start, end, frame in self.ctrl.segment_frames():
+            if start - 1e-9 <= t < end - 1e-9:
+                return frame
+        return self.ctrl.segment_frames()[-1][2]
+
+    def replan(self, k: int, estimate: Any) -> None:
+        """Plan generator tick ``k`` (its first sample) from ``estimate`` (world frame)."""
+        ctrl = self.ctrl
+        frame = self.frame_at(k * self.dt)
+        key = frame.matrix.tobytes()
+        if key not in self._sessions:
+            ref = reference_in_frame(ctrl.reference, frame)
+            self._sessions[key] = (frame, ctrl.generator.session(ref, ctrl.model, self._prepared))
+        frame, session = self._sessions[key]
+        r2 = frame.rotation[:2, :2]
+        state = CoMState(
+            position=frame.xy_from_world(np.asarray(estimate.com[:2])[None, :])[0],
+            velocity=r2.T @ np.asarray(estimate.com_velocity[:2]),
+            acceleration=r2.T @ self.rows["acc"][k],
+        )
+        out = session.step(k, state)
+        m = out.com.shape[0]
+        rows = self.rows
+        rows["com"][k : k + m] = frame.xy_to_world(out.com)
+        rows["vel"][k : k + m] = out.com_velocity @ r2.T
+        rows["acc"][k : k + m] = out.com_acceleration @ r2.T
+        rows["jerk"][k : k + m] = out.com_jerk @ r2.T
+        if self.replanned_from is None:
+            self.replanned_from = k
+        self.replans += 1
+        t0 = k * self.dt
+        self._knot_q = {i: q for i, q in self._knot_q.items() if i * ctrl.ik_dt <= t0 + 1e-12}
+
+    def com_at(self, t: float) -> np.ndarray:
+        """The CoM command (3,) [m] at time ``t``."""
+        ctrl = self.ctrl
+        tt = min(max(t, 0.0), float(ctrl.reference.times[-1]))
+        plan = ctrl.com_spline(tt)
+        j = min(int(math.floor(tt / self.dt + 1e-9)), self.n - 1)
+        if self.replanned_from is None or j < self.replanned_from:
+            return plan
+        r = self.rows
+        tau = tt - j * self.dt
+        xy = r["com"][j] + r["vel"][j] * tau + r["acc"][j] * tau**2 / 2 + r["jerk"][j] * tau**3 / 6
+        return np.array([xy[0], xy[1], plan[2]])
+
+    # -- online IK ------------------------------------------------------------------------------
+    def knot_q(self, i: int, stabilize: Callable[[float, np.ndarray], np.ndarray]) -> np.ndarray:
+        """Leg angles (12,) at IK knot ``i`` for the (stabilized) CoM command."""
+        q = self._knot_q.get(i)
+        if q is None:
+            ctrl = self.ctrl
+            i = min(i, len(ctrl.all_knot_times) - 1)
+            t = float(ctrl.all_knot_times[i])
+            com = stabilize(t, self.com_at(t))
+            pelvis = com - ctrl.all_knot_rots[i] @ ctrl.com_offset
+            q = ctrl.solve_legs_at(i, pelvis)
+            self._knot_q[i] = q
+        return q
+
+    def targets(self, t: float, stabilize) -> tuple[np.ndarray, np.ndarray]:
+        """Leg position and velocity targets at time ``t``: linear between IK knots."""
+        ik_dt = self.ctrl.ik_dt
+        i = int(math.floor(t / ik_dt + 1e-9))
+        q0, q1 = self.knot_q(i, stabilize), self.knot_q(i + 1, stabilize)
+        u = (t - i * ik_dt) / ik_dt
+        return q0 + (q1 - q0) * u, (q1 - q0) / ik_dt
+
+
+@dataclass
+class LoopRecord:
+    """What :func:`run_loop` recorded, one row per physics step (see :class:`WalkResult`)."""
+
+    times: np.ndarray
+    zmp: np.ndarray
+    com: np.ndarray
+    com_target: np.ndarray
+    joint_angles: np.ndarray
+    joint_torques: np.ndarray
+    contact: np.ndarray
+    pad_forces: np.ndarray
+    sole_positions: np.ndarray
+    fell: bool
+    time_of_fall: float | None
+    fall_reason: str | None
+    steps_done: int
+    replans: int
+    estimates: list
+
+
+def run_loop(
+    ctrl: Any,
+    world: Any,
+    settings: WalkSettings,
+    n: int,
+    estimator: Any,
+    stabilizer: Any,
+    rng: np.random.Generator,
+    terrain: Any = None,
+    on_step: Callable[[float, Any], None] | None = None,
+    ground_height: float = 0.0,
+) -> LoopRecord:
+    """Run ``n`` physics steps of the loop (module docstring); the world is already reset."""
+    dt = settings.timing.physics_dt
+    times = (np.arange(n) + 1) * dt
+    replan = settings.feedback.mode == "replan"
+    online = replan or not stabilizer.is_identity
+    targets = OnlineTargets(ctrl, replan) if online else None
+    if online:
+        q_t = qd_t = None
+    else:
+        q_t, qd_t = ctrl.leg_targets(times)
+    com_target = ctrl.com_spline(np.clip(times, 0.0, ctrl.reference.times[-1]))
+    n_joints = len(world.joint_names)
+    zmp = np.full((n, 2), np.nan)
+    com = np.zeros((n, 3))
+    qa = np.zeros((n, n_joints))
+    tau = np.zeros((n, n_joints))
+    contact = np.zeros((n, 2), dtype=bool)
+    n_pads = 2 * len(ctrl.robot.sole.pad_names)
+    pad_f = np.zeros((n, n_pads))
+    soles = np.zeros((n, 2, 3))
+    fall = settings.fall
+    noise = settings.disturbances.sensor_noise_n
+    pushes = settings.disturbances.pushes
+    every = settings.timing.control_every
+    gen_every = int(round(ctrl.generator_dt / dt))
+    period = targets.period if replan else 1
+    base0 = world.read()
+    z0 = float(base0.base_position[2]) - ground_height
+    z_min = fall.min_height_ratio * z0
+    ground_z = 0.0
+    cos_tilt = math.cos(math.radians(fall.max_tilt_deg))
+    fell, t_fall, reason, k_done = False, None, None, n
+    meas = base0
+    estimate = None
+    estimates: list = []
+    needs_estimate = replan or (online and stabilizer.needs_estimate)
+
+    def stabilize(t: float, c: np.ndarray) -> np.ndarray:
+        return stabilizer.correct(t, c, estimate)
+
+    half = n_pads // 2
+    for k in range(n):
+        t_start = k * dt
+        if k % every == 0:
+            if needs_estimate:
+                estimate = estimator.update(t_start, meas, world)
+            if online:
+                if replan and k % gen_every == 0:
+                    j = int(round(t_start / ctrl.generator_dt))
+                    if j % period == 0 and j < targets.n:
+                        targets.replan(j, estimate)
+                        if len(estimates) < 100000:
+                            estimates.append(estimate)
+                try:
+                    qk, qdk = targets.targets(float(times[k]), stabilize)
+                except UnreachableError as exc:
+                    t_fall, reason, k_done = float(t_start), f"ik: {exc}", k
+                    break
+                com_target[k] = targets.com_at(float(times[k]))
+            else:
+                qk, qdk = q_t[k], qd_t[k]
+            world.set_leg_targets(qk, qdk)
+        elif online:
+            com_target[k] = targets.com_at(float(times[k]))
+        t_k = times[k]
+        for push in pushes:
+            if push.start <= t_k - dt < push.start + push.duration:
+                world.apply_push(push.force)
+        world.step()
+        if on_step is not None:
+            on_step(float(t_k), world)
+        meas = world.read()
+        forces = meas.pad_forces
+        if noise > 0.0:
+            forces = np.where(
+                forces > 0.0, np.maximum(forces + rng.normal(0.0, noise, n_pads), 0.0), 0.0
+            )
+        loaded = forces > CONTACT_THRESHOLD_N
+        if loaded.any():
+            zmp[k] = forces[loaded] @ meas.pad_positions[loaded, :2] / forces[loaded].sum()
+        com[k] = meas.com
+        pad_f[k] = forces
+        contact[k, 0], contact[k, 1] = loaded[:half].any(), loaded[half:].any()
+        soles[k] = meas.sole_positions
+        qa[k] = meas.joint_angles
+        tau[k] = meas.joint_torques
+        base_pos = meas.base_position
+        x, y, _, _ = meas.base_orientation
+        up = 1.0 - 2.0 * (x * x + y * y)
+        why = None
+        if terrain is not None and k % 10 == 0:
+            gz = float(terrain.height(base_pos[0], base_pos[1]))
+            ground_z = gz if math.isfinite(gz) else ground_z
+        if base_pos[2] - ground_z < z_min:
+            why = f"pelvis height {base_pos[2] - ground_z:.3f} m above the ground < {z_min:.3f} m"
+        elif up < cos_tilt:
+            why = f"pelvis tilt {math.degrees(math.acos(max(-1.0, up))):.1f} deg > {fall.max_tilt_deg:g} deg"
+        elif meas.illegal_contact is not None and fall.foot_contacts_only:
+            why = f"link {meas.illegal_contact} touches the ground"
+        if why is not None:
+            fell, t_fall, reason, k_done = True, float(t_k), why, k + 1
+            break
+    return LoopRecord(
+        times=times, zmp=zmp, com=com, com_target=com_target, joint_angles=qa,
+        joint_torques=tau, contact=contact, pad_forces=pad_f, sole_positions=soles, fell=fell,
+        time_of_fall=t_fall, fall_reason=reason, steps_done=k_done,
+        replans=targets.replans if targets is not None else 0, estimates=estimates,
+    )  # fmt: skip

@@ -1,0 +1,302 @@
+"""The PyBullet engine behind the :class:`~zmpbench.sim.world.World` seam, for any
+:class:`~zmpbench.robots.Robot`.
+
+Each :class:`PyBulletWorld` owns its own client (``p.DIRECT``, or ``p.GUI`` to watch), never the
+global one, so worlds coexist. Fixed step ``timestep`` (1 kHz by default), deterministic overlapping
+pairs, no sub-steps. Joints are ``POSITION_CONTROL`` servos limited to the robot's torque and
+velocity; PyBullet's motor asks for ``qdot_des = position_gain * (q_target - q) / dt +
+velocity_gain * (qdot_target - qdot)``, so ``position_gain / dt`` is the servo bandwidth [1/s].
+
+:meth:`PyBulletWorld.read` takes one ``getContactPoints`` call per ground body, one
+``getLinkStates`` call for the massive links, the pads and the soles, and one ``getJointStates``
+call: the sensor pads' normal forces and contact points, the whole-body CoM (mass-weighted link
+CoMs), the joints' encoders and torques, and the first non-foot link touching the ground.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+import pybullet as p
+from pybullet_utils.bullet_client import BulletClient
+
+from zmpbench.checks import positive
+from zmpbench.errors import ParameterError
+from zmpbench.frames import rot_z
+from zmpbench.sim.world import Measurement, World
+
+GRAVITY_M_S2 = 9.81
+SIDES = ("L", "R")  # the order of pads and soles in a Measurement: left foot, then right
+
+
+class PyBulletWorld(World):
+    """PyBullet, one robot, a plane or a terrain.
+
+    Args:
+        robot: the :class:`~zmpbench.robots.Robot` (its URDF, joints, pads, soles, limits).
+        timestep: physics step [s].
+        position_gain, velocity_gain: the servos' PyBullet gains (bandwidth = position_gain /
+            timestep in 1/s).
+        lateral_friction: Coulomb friction of the ground and the pads.
+        solver_iterations: PyBullet's constraint-solver iterations.
+        terrain: a :class:`zmpbench.terrain.Terrain` to build instead of the plane at z = 0.
+        gui: open PyBullet's window (needs a display); the numbers are the same as headless.
+    """
+
+    def __init__(
+        self,
+        robot: Any,
+        timestep: float = 1e-3,
+        position_gain: float = 0.5,
+        velocity_gain: float = 1.0,
+        lateral_friction: float = 1.0,
+        solver_iterations: int = 100,
+        terrain: Any = None,
+        gui: bool = False,
+    ) -> None:
+        self.robot_model = robot
+        self.timestep = positive("timestep", timestep, ParameterError)
+        self.position_gain = float(position_gain)
+        self.velocity_gain = float(velocity_gain)
+        self.max_torque = float(robot.max_torque)
+        self.max_velocity = float(robot.max_velocity)
+        self.client = BulletClient(connection_mode=p.GUI if gui else p.DIRECT)
+        c = self.client
+        c.resetSimulation()
+        c.setPhysicsEngineParameter(
+            fixedTimeStep=self.timestep,
+            numSolverIterations=int(solver_iterations),
+            numSubSteps=0,
+            deterministicOverlappingPairs=1,
+        )
+        c.setGravity(0.0, 0.0, -GRAVITY_M_S2)
+        if terrain is None:
+            plane_shape = c.createCollisionShape(p.GEOM_PLANE)
+            plane = c.createMultiBody(baseMass=0.0, baseCollisionShapeIndex=plane_shape)
+            c.changeDynamics(plane, -1, lateralFriction=lateral_friction, restitution=0.0)
+            self.ground_bodies: tuple[int, ...] = (plane,)
+        else:
+            self.ground_bodies = tuple(build_terrain(c, terrain, lateral_friction))
+        self.terrain = terrain
+        self.body = c.loadURDF(
+            str(robot.urdf_path), basePosition=(0.0, 0.0, 0.3), flags=p.URDF_USE_INERTIA_FROM_FILE
+        )
+        self.link_index: dict[str, int] = {c.getBodyInfo(self.body)[0].decode(): -1}
+        self.joint_index: dict[str, int] = {}
+        for j in range(c.getNumJoints(self.body)):
+            info = c.getJointInfo(self.body, j)
+            self.link_index[info[12].decode()] = j
+            if info[2] == p.JOINT_REVOLUTE:
+                self.joint_index[info[1].decode()] = j
+        if tuple(self.joint_index) != tuple(robot.joint_names):
+            raise RuntimeError(f"{robot.urdf_path}: URDF joints do not match the robot's")
+        self.joint_names = tuple(robot.joint_names)
+        self.leg_joint_names = robot.leg_joint_names("R") + robot.leg_joint_names("L")
+        li = self.link_index
+        self.pads = [li[n] for s in SIDES for n in robot.pad_links(s)]
+        self.soles = [li[robot.sole_link(s)] for s in SIDES]
+        for j in self.pads:
+            c.changeDynamics(self.body, j, lateralFriction=lateral_friction)
+        self._pad_slot = {j: k for k, j in enumerate(self.pads)}
+        self._allowed = {li[n] for s in SIDES for n in robot.foot_links(s)} | set(self.pads)
+        self._names = {v: k for k, v in li.items()}
+        dyn = c.getDynamicsInfo(self.body, -1)
+        self._base_local_inertial = pose_matrix(dyn[3], dyn[4])
+        masses = {j: c.getDynamicsInfo(self.body, j)[0] for j in range(c.getNumJoints(self.body))}
+        self._massive = [j for j, m in masses.items() if m > 0.0]
+        self._base_mass = dyn[0]
+        self._masses = np.array([masses[j] for j in self._massive])
+        self.total_mass = self._base_mass + float(self._masses.sum())
+        self._state_links = self._massive + self.pads + self.soles
+        nm = len(self._massive)
+        self._sl_pads = slice(nm, nm + len(self.pads))
+        self._sl_soles = slice(nm + len(self.pads), nm + len(self.pads) + 2)
+        self._joints = [self.joint_index[n] for n in self.joint_names]
+        self._legs = [self.joint_index[n] for n in self.leg_joint_names]
+        self._push: tuple[float, float, float] | None = None
+        self.steps = 0
+
+    # -- the World interface -------------------------------------------------------------------
+    def reset_pose(
+        self,
+        joint_angles: Mapping[str, float],
+        base_pose: tuple[float, float, float] = (0.0, 0.0, 0.0),
+        ground_height: float = 0.0,
+    ) -> np.ndarray:
+        """See :meth:`World.reset_pose`: the pelvis is tilted so that the mean sole normal is
+        vertical, and put at the height where the lowest pad point touches ``ground_height``."""
+        names = self.joint_names
+        unknown = set(joint_angles) - set(names)
+        if unknown:
+            raise ParameterError("joint_angles", sorted(unknown), f"joints among {list(names)}")
+        q = {n: float(joint_angles.get(n, 0.0)) for n in names}
+        robot = self.robot_model
+        frames = robot.link_poses(q)
+        soles = [robot.sole_link(s) for s in ("R", "L")]
+        n_mean = frames[soles[0]][:3, 2] + frames[soles[1]][:3, 2]
+        n_mean /= np.linalg.norm(n_mean)
+        r_base = rot_z(base_pose[2]) @ _align(n_mean, np.array([0.0, 0.0, 1.0]))
+        base = np.eye(4)
+        base[:3, :3] = r_base
+        base[:3, 3] = (base_pose[0], base_pose[1], 0.0)
+        frames = robot.link_poses(q, base)
+        r = robot.sole.pad_radius
+        centre = np.array([0.0, 0.0, r, 1.0])
+        pads = [n for s in ("R", "L") for n in robot.pad_links(s)]
+        zmin = min(float((frames[n] @ centre)[2]) - r for n in pads)
+        base[2, 3] += float(ground_height) - zmin
+        c = self.client
+        for n in names:
+            c.resetJointState(self.body, self.joint_index[n], q[n], 0.0)
+        inertial = base @ self._base_local_inertial
+        c.resetBasePositionAndOrientation(
+            self.body, inertial[:3, 3], matrix_to_quat(inertial[:3, :3])
+        )
+        c.resetBaseVelocity(self.body, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
+        for n in names:
+            c.setJointMotorControl2(
+                self.body, self.joint_index[n], p.POSITION_CONTROL, targetPosition=q[n],
+                targetVelocity=0.0, positionGain=self.position_gain,
+                velocityGain=self.velocity_gain, force=self.max_torque,
+                maxVelocity=self.max_velocity,
+            )  # fmt: skip
+        self.steps = 0
+        return base
+
+    def set_leg_targets(self, q: np.ndarray, qd: np.ndarray) -> None:
+        control, body, mode = self.client.setJointMotorControl2, self.body, p.POSITION_CONTROL
+        kp, kd, tau, vmax = (
+            self.position_gain,
+            self.velocity_gain,
+            self.max_torque,
+            self.max_velocity,
+        )
+        for i, j in enumerate(self._legs):
+            control(body, j, mode, targetPosition=q[i], targetVelocity=qd[i], positionGain=kp,
+                    velocityGain=kd, force=tau, maxVelocity=vmax)  # fmt: skip
+
+    def apply_push(self, force: tuple[float, float, float]) -> None:
+        c = self.client
+        at = c.getBasePositionAndOrientation(self.body)[0]
+        c.applyExternalForce(self.body, -1, force, at, p.WORLD_FRAME)
+
+    def step(self, n: int = 1) -> None:
+        for _ in range(n):
+            self.client.stepSimulation()
+        self.steps += n
+
+    def read(self) -> Measurement:
+        c, body = self.client, self.body
+        forces = np.zeros(len(self.pads))
+        illegal = None
+        for ground in self.ground_bodies:
+            for pt in c.getContactPoints(bodyA=body, bodyB=ground):
+                slot = self._pad_slot.get(pt[3])
+                if slot is not None:
+                    forces[slot] += pt[9]
+                elif pt[3] not in self._allowed and illegal is None:
+                    illegal = self._names.get(pt[3], str(pt[3]))
+        states = c.getLinkStates(body, self._state_links, computeForwardKinematics=True)
+        pos = np.array([s[0] for s in states])
+        frames = np.array([s[4] for s in states])
+        base_pos, base_orn = c.getBasePositionAndOrientation(body)
+        nm = len(self._massive)
+        com = (self._masses @ pos[:nm] + self._base_mass * np.asarray(base_pos)) / self.total_mass
+        js = c.getJointStates(body, self._joints)
+        return Measurement(
+            pad_forces=forces,
+            pad_positions=frames[self._sl_pads],
+            sole_positions=frames[self._sl_soles],
+            com=com,
+            base_position=np.asarray(base_pos),
+            base_orientation=base_orn,
+            joint_angles=np.array([s[0] for s in js]),
+            joint_velocities=np.array([s[1] for s in js]),
+            joint_torques=np.array([s[3] for s in js]),
+            illegal_contact=illegal,
+        )
+
+    def imu(self) -> tuple[np.ndarray, np.ndarray]:
+        c = self.client
+        _, quat = c.getBasePositionAndOrientation(self.body)
+        _, omega = c.getBaseVelocity(self.body)
+        r = pose_matrix((0.0, 0.0, 0.0), quat) @ np.linalg.inv(self._base_local_inertial)
+        return r[:3, :3], np.asarray(omega, dtype=float)
+
+    def close(self) -> None:
+        if getattr(self, "client", None) is not None:
+            try:
+                self.client.disconnect()
+            finally:
+                self.client = None  # type: ignore[assignment]
+
+    # -- extras for figures and tests ------------------------------------------------------------
+    def base_pose(self) -> np.ndarray:
+        """World pose (4x4) of the pelvis link frame (not its inertial frame)."""
+        pos, quat = self.client.getBasePositionAndOrientation(self.body)
+        return pose_matrix(pos, quat) @ np.linalg.inv(self._base_local_inertial)
+
+
+def build_terrain(client: Any, terrain: Any, lateral_friction: float) -> tuple[int, ...]:
+    """The terrain's static bodies in ``client`` (ground plane first when there is one)."""
+    return tuple(terrain.build(client, lateral_friction=lateral_friction))
+
+
+def pose_matrix(pos: tuple[float, ...], quat: tuple[float, ...]) -> np.ndarray:
+    """4x4 pose from a position and an (x, y, z, w) quaternion."""
+    t = np.eye(4)
+    t[:3, :3] = np.array(p.getMatrixFromQuaternion(quat)).reshape(3, 3)
+    t[:3, 3] = pos
+    return t
+
+
+def matrix_to_quat(r: np.ndarray) -> tuple[float, float, float, float]:
+    """Rotation matrix -> (x, y, z, w) quaternion (robust, Shepperd's method)."""
+    m = r
+    tr = m[0, 0] + m[1, 1] + m[2, 2]
+    if tr > 0:
+        s = math.sqrt(tr + 1.0) * 2
+        w, x, y, z = (
+            0.25 * s,
+            (m[2, 1] - m[1, 2]) / s,
+            (m[0, 2] - m[2, 0]) / s,
+            (m[1, 0] - m[0, 1]) / s,
+        )
+    elif m[0, 0] > m[1, 1] and m[0, 0] > m[2, 2]:
+        s = math.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2]) * 2
+        w, x, y, z = (
+            (m[2, 1] - m[1, 2]) / s,
+            0.25 * s,
+            (m[0, 1] + m[1, 0]) / s,
+            (m[0, 2] + m[2, 0]) / s,
+        )
+    elif m[1, 1] > m[2, 2]:
+        s = math.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2]) * 2
+        w, x, y, z = (
+            (m[0, 2] - m[2, 0]) / s,
+            (m[0, 1] + m[1, 0]) / s,
+            0.25 * s,
+            (m[1, 2] + m[2, 1]) / s,
+        )
+    else:
+        s = math.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1]) * 2
+        w, x, y, z = (
+            (m[1, 0] - m[0, 1]) / s,
+            (m[0, 2] + m[2, 0]) / s,
+            (m[1, 2] + m[2, 1]) / s,
+            0.25 * s,
+        )
+    return (x, y, z, w)
+
+
+def _align(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Smallest rotation taking unit vector ``a`` to unit vector ``b``."""
+    v = np.cross(a, b)
+    c = float(np.dot(a, b))
+    if np.linalg.norm(v) < 1e-15:
+        return np.eye(3)
+    vx = np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
+    return np.eye(3) + vx + vx @ vx / (1.0 + c)

@@ -1,0 +1,616 @@
+"""One frozen, validated settings object for a simulated walk: :class:`WalkSettings`.
+
+Nested by concern, each part a frozen dataclass whose ``__post_init__`` checks every field and
+raises :class:`~zmpbench.errors.ParameterError` naming the setting (by its dotted path, e.g.
+``swing.height``), the value and the accepted range:
+
+========================  ==============================================================
+``timing``                generator, control, IK and physics periods; settle and end times
+``swing``                 swing-foot clearance, travel windows, toe pitch and heel-off
+``com_height``            the CoM height H, its passage over uneven terrain, the pelvis rule
+``servo``                 the position servos
+``contact``               ground friction and the contact solver
+``feedback``              open loop or re-planning from the measured state; estimator, stabilizer
+``disturbances``          pushes and sensor noise
+``fall``                  when the walk counts as a fall
+========================  ==============================================================
+
+plus the ZMP reference's transfer shape, whether each step is planned in its own T frame, the
+robot and the physics engine. The same object is used by :func:`zmpbench.sim.simulate_walk`,
+the run descriptions of ``analysis`` (and so sweeps), the command line's ``--set`` and parameter
+files; every walk records it (:attr:`~zmpbench.sim.WalkResult.settings`).
+
+Any setting is addressed by its dotted path: :meth:`WalkSettings.replace` takes
+``{"swing.height": 0.03, "feedback.mode": "replan"}``; :meth:`WalkSettings.from_dict` reads a
+nested or dotted mapping and :meth:`WalkSettings.to_dict` writes the nested one. The flat keyword
+names of earlier versions (``swing_height``, ``solver_iterations``, ...) are listed in
+:data:`FLAT_NAMES` and still accepted by ``simulate_walk``, ``WalkingController`` and parameter
+files; they map to exactly one dotted path each.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+from zmpbench.checks import finite_vector, integer
+from zmpbench.checks import in_range as _in_range
+from zmpbench.errors import ParameterError
+
+#: Transfer shapes of :func:`zmpbench.zmp_reference`.
+REFERENCE_SHAPES = ("switch", "linear", "cosine", "quintic")
+PELVIS_MODES = ("fixed_offset", "com_feedback")
+FEEDBACK_MODES = ("open_loop", "replan")
+ESTIMATORS = ("kinematic", "ground_truth")
+ENGINES = ("pybullet",)
+#: Default servo bandwidth [1/s]: PyBullet position gain = bandwidth * physics_dt.
+DEFAULT_SERVO_BANDWIDTH = 500.0
+
+
+def in_range(name: str, value: Any, low: float, high: float, **kw: Any) -> float:
+    """:func:`zmpbench.checks.in_range` raising :class:`ParameterError`."""
+    kw.setdefault("error", ParameterError)
+    return _in_range(name, value, low, high, **kw)
+
+
+def _choice(name: str, value: Any, choices: Sequence[str]) -> str:
+    if not isinstance(value, str) or value not in choices:
+        raise ParameterError(name, value, f"one of {list(choices)}")
+    return value
+
+
+def _multiple(name: str, value: float, base: float, base_name: str) -> int:
+    ratio = value / base
+    if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
+        raise ParameterError(name, value, f"a whole multiple of {base_name} = {base:g} s")
+    return int(round(ratio))
+
+
+@dataclass(frozen=True)
+class TimingSettings:
+    """Periods and times [s].
+
+    Attributes:
+        generator_dt: the generator's sampling period (paper: 0.05), in [physics_dt, 1].
+        physics_dt: the physics step, in [1e-5, 0.01].
+        control_dt: the control loop's period (sense, plan, stabilize, act), a whole multiple of
+            ``physics_dt``; servo targets are held between ticks. Default: every physics step.
+        ik_dt: the IK period, a whole multiple of ``physics_dt``; joint targets are splined
+            between IK knots (open loop) or interpolated between them (re-planning).
+        settle_time: standing time simulated before the plan starts (not recorded), in [0, 60].
+        max_time: stop after this simulated time (None: the plan's end), in (0, 3600].
+    """
+
+    generator_dt: float = 0.05
+    physics_dt: float = 0.001
+    control_dt: float | None = None
+    ik_dt: float = 0.005
+    settle_time: float = 0.0
+    max_time: float | None = None
+
+    def __post_init__(self) -> None:
+        pdt = in_range("timing.physics_dt", self.physics_dt, 1e-5, 0.01)
+        gdt = in_range("timing.generator_dt", self.generator_dt, 0.0, 1.0, low_open=True)
+        if gdt < pdt:
+            raise ParameterError("timing.generator_dt", gdt, f">= physics_dt = {pdt:g} s")
+        ik = in_range("timing.ik_dt", self.ik_dt, 0.0, 1.0, low_open=True)
+        _multiple("timing.ik_dt", ik, pdt, "timing.physics_dt")
+        cdt = pdt if self.control_dt is None else in_range(
+            "timing.control_dt", self.control_dt, 0.0, 1.0, low_open=True
+        )  # fmt: skip
+        _multiple("timing.control_dt", cdt, pdt, "timing.physics_dt")
+        settle = in_range("timing.settle_time", self.settle_time, 0.0, 60.0)
+        for name, v in (("physics_dt", pdt), ("generator_dt", gdt), ("ik_dt", ik),
+                        ("settle_time", settle)):  # fmt: skip
+            object.__setattr__(self, name, v)
+        object.__setattr__(self, "control_dt", None if self.control_dt is None else cdt)
+        if self.max_time is not None:
+            object.__setattr__(
+                self, "max_time", in_range("timing.max_time", self.max_time, 0.0, 3600.0,
+                                           low_open=True)
+            )  # fmt: skip
+
+    @property
+    def control_every(self) -> int:
+        """Physics steps per control tick."""
+        cdt = self.physics_dt if self.control_dt is None else self.control_dt
+        return _multiple("timing.control_dt", cdt, self.physics_dt, "timing.physics_dt")
+
+    @property
+    def ik_every(self) -> int:
+        """Physics steps per IK knot."""
+        return _multiple("timing.ik_dt", self.ik_dt, self.physics_dt, "timing.physics_dt")
+
+
+@dataclass(frozen=True)
+class SwingSettings:
+    """The swing foot (see :mod:`zmpbench.sim.controller` for what each number does and why).
+
+    Attributes:
+        height: clearance bump [m], in [0, 0.1].
+        window: shares of the swing without horizontal motion after lift-off over an edge up and
+            before landing over an edge down, both >= 0, summing to < 1.
+        toe_pitch_deg: a swing up's sole pitch, toe-down from the horizontal, at its peak [deg],
+            in [0, 45].
+        toe_peak, toe_end: swing phases where that pitch peaks and where it is gone,
+            ``0 < peak < end <= 1``.
+        heel_off_share: how long before lift-off the heel of a swing up starts rising, as a share
+            of the swing's duration, in [0, 1] (it must fit in the double support).
+        rise_end: swing phase by which a swing up has done its vertical travel, in (0, 1].
+    """
+
+    height: float = 0.02
+    window: tuple[float, float] = (0.1, 0.2)
+    toe_pitch_deg: float = 28.0
+    toe_peak: float = 0.28
+    toe_end: float = 0.7
+    heel_off_share: float = 0.1
+    rise_end: float = 0.45
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "height", in_range("swing.height", self.height, 0.0, 0.1))
+        try:
+            w0, w1 = (float(w) for w in self.window)
+        except (TypeError, ValueError):
+            raise ParameterError("swing.window", self.window, "two shares (start, end)") from None
+        if not (w0 >= 0.0 and w1 >= 0.0 and w0 + w1 < 1.0):
+            raise ParameterError("swing.window", self.window, "two shares >= 0 summing to < 1")
+        object.__setattr__(self, "window", (w0, w1))
+        object.__setattr__(
+            self, "toe_pitch_deg", in_range("swing.toe_pitch_deg", self.toe_pitch_deg, 0.0, 45.0)
+        )
+        peak = in_range("swing.toe_peak", self.toe_peak, 0.0, 1.0, low_open=True, high_open=True)
+        object.__setattr__(self, "toe_peak", peak)
+        object.__setattr__(
+            self, "toe_end", in_range("swing.toe_end", self.toe_end, peak, 1.0, low_open=True)
+        )
+        object.__setattr__(
+            self, "heel_off_share", in_range("swing.heel_off_share", self.heel_off_share, 0.0, 1.0)
+        )
+        object.__setattr__(
+            self, "rise_end", in_range("swing.rise_end", self.rise_end, 0.0, 1.0, low_open=True)
+        )
+
+
+@dataclass(frozen=True)
+class ComHeightSettings:
+    """The CoM height and how it passes over uneven terrain (:func:`com_height_schedule`).
+
+    Attributes:
+        height: the CoM height H the generator uses [m], in (0, 2]; None: the robot's walking
+            CoM height (:meth:`~zmpbench.robots.Robot.walking_com_height`).
+        rise_fraction: share of the feet's height difference the CoM target has risen in double
+            support, in [0, 1].
+        blend_share: share of the single support over which the CoM passes to the next level,
+            in (0, 1].
+        swing_up_lift, swing_down_lift: extra CoM height over the single support of a swing up /
+            down [m], in [0, 0.05].
+        pelvis_mode: ``"fixed_offset"`` (the paper's Fig. 6) or ``"com_feedback"``.
+    """
+
+    height: float | None = None
+    rise_fraction: float = 0.35
+    blend_share: float = 1.0
+    swing_up_lift: float = 0.015
+    swing_down_lift: float = 0.005
+    pelvis_mode: str = "fixed_offset"
+
+    def __post_init__(self) -> None:
+        if self.height is not None:
+            object.__setattr__(
+                self, "height", in_range("com_height.height", self.height, 0.0, 2.0, low_open=True)
+            )
+        object.__setattr__(
+            self, "rise_fraction",
+            in_range("com_height.rise_fraction", self.rise_fraction, 0.0, 1.0),
+        )  # fmt: skip
+        object.__setattr__(
+            self, "blend_share",
+            in_range("com_height.blend_share", self.blend_share, 0.0, 1.0, low_open=True),
+        )  # fmt: skip
+        for name in ("swing_up_lift", "swing_down_lift"):
+            v = in_range(f"com_height.{name}", getattr(self, name), 0.0, 0.05)
+            object.__setattr__(self, name, v)
+        _choice("com_height.pelvis_mode", self.pelvis_mode, PELVIS_MODES)
+
+
+@dataclass(frozen=True)
+class ServoSettings:
+    """The joints' position servos (velocity targets fed forward).
+
+    Attributes:
+        bandwidth: position-servo bandwidth [1/s] (PyBullet's position gain is
+            ``bandwidth * physics_dt``), in (0, 1e4]. 500 1/s is a stiff servo: softer servos
+            sag under the load and the swing foot touches down early (``docs/simulation.md``).
+        velocity_gain: PyBullet's velocity gain, in [0, 10].
+        position_gain: PyBullet's position gain itself, in (0, 10], overriding the bandwidth
+            (None: ``bandwidth * physics_dt``).
+    """
+
+    bandwidth: float = DEFAULT_SERVO_BANDWIDTH
+    velocity_gain: float = 1.0
+    position_gain: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.position_gain is not None:
+            object.__setattr__(
+                self, "position_gain",
+                in_range("servo.position_gain", self.position_gain, 0.0, 10.0, low_open=True),
+            )  # fmt: skip
+        object.__setattr__(
+            self, "bandwidth",
+            in_range("servo.bandwidth", self.bandwidth, 0.0, 1e4, low_open=True),
+        )  # fmt: skip
+        object.__setattr__(
+            self, "velocity_gain", in_range("servo.velocity_gain", self.velocity_gain, 0.0, 10.0)
+        )
+
+
+@dataclass(frozen=True)
+class ContactSettings:
+    """Ground contact.
+
+    Attributes:
+        lateral_friction: Coulomb friction of the ground and the pads, in (0, 10].
+        solver_iterations: the engine's constraint-solver iterations, in [1, 10000].
+    """
+
+    lateral_friction: float = 1.0
+    solver_iterations: int = 100
+
+    def __post_init__(self) -> None:
+        object.__setattr__(
+            self, "lateral_friction",
+            in_range("contact.lateral_friction", self.lateral_friction, 0.0, 10.0, low_open=True),
+        )  # fmt: skip
+        integer("contact.solver_iterations", self.solver_iterations, 1, 10000, ParameterError)
+
+
+@dataclass(frozen=True)
+class FeedbackSettings:
+    """What the measured state changes (``docs/simulation.md``, the control loop).
+
+    Attributes:
+        mode: ``"open_loop"`` (the paper: plan once, then read the plan; the measured state
+            changes nothing) or ``"replan"`` (a generator with ``replans_from_state`` plans each
+            tick from the estimated CoM state).
+        estimator: ``"kinematic"`` (what a robot has: joint encoders with the kinematics from the
+            stance foot, the force sensors, an IMU-like pelvis orientation and rate) or
+            ``"ground_truth"`` (the simulator's CoM; a labelled option, never the default).
+        stabilizer: a registered stabilizer (:mod:`zmpbench.sim.stabilizer`); ``"identity"``
+            changes nothing.
+        velocity_filter: time constant [s] of the first-order filter on the estimated CoM
+            velocity, in [0, 1] (0: the raw backward difference).
+    """
+
+    mode: str = "open_loop"
+    estimator: str = "kinematic"
+    stabilizer: str = "identity"
+    velocity_filter: float = 0.02
+
+    def __post_init__(self) -> None:
+        _choice("feedback.mode", self.mode, FEEDBACK_MODES)
+        _choice("feedback.estimator", self.estimator, ESTIMATORS)
+        if not isinstance(self.stabilizer, str) or not self.stabilizer:
+            raise ParameterError("feedback.stabilizer", self.stabilizer, "a stabilizer name")
+        object.__setattr__(
+            self, "velocity_filter",
+            in_range("feedback.velocity_filter", self.velocity_filter, 0.0, 1.0),
+        )  # fmt: skip
+
+
+@dataclass(frozen=True)
+class Push:
+    """An external force on the pelvis (world frame).
+
+    Attributes:
+        start: when it starts [s]. duration: how long [s]. force: (fx, fy, fz) [N].
+    """
+
+    start: float
+    duration: float
+    force: tuple[float, float, float]
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "start", in_range("push.start", self.start, 0.0, 3600.0))
+        object.__setattr__(
+            self, "duration", in_range("push.duration", self.duration, 0.0, 3600.0, low_open=True)
+        )
+        force = finite_vector("push.force", self.force, 3, ParameterError)
+        if max(abs(f) for f in force) > 1e4:
+            raise ParameterError("push.force", self.force, "components within +-1e4 N")
+        object.__setattr__(self, "force", force)
+
+
+@dataclass(frozen=True)
+class DisturbanceSettings:
+    """What the world does that the plan does not know.
+
+    Attributes:
+        pushes: external forces on the pelvis (:class:`Push`, or mappings of its fields).
+        sensor_noise_n: standard deviation of Gaussian noise on each pad force [N], in [0, 100].
+        seed: seeds the noise (the only random element), an integer >= 0.
+    """
+
+    pushes: tuple[Push, ...] = ()
+    sensor_noise_n: float = 0.0
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if isinstance(self.pushes, (str, bytes, Mapping)) or not isinstance(self.pushes, Sequence):
+            raise ParameterError("disturbances.pushes", self.pushes, "a sequence of pushes")
+        pushes = []
+        for i, push in enumerate(self.pushes):
+            if isinstance(push, Mapping):
+                try:
+                    push = Push(**push)
+                except TypeError:
+                    raise ParameterError(
+                        f"disturbances.pushes[{i}]", push, "start, duration and force"
+                    ) from None
+            if not isinstance(push, Push):
+                raise ParameterError(f"disturbances.pushes[{i}]", push, "a Push")
+            pushes.append(push)
+        object.__setattr__(self, "pushes", tuple(pushes))
+        object.__setattr__(
+            self, "sensor_noise_n",
+            in_range("disturbances.sensor_noise_n", self.sensor_noise_n, 0.0, 100.0),
+        )  # fmt: skip
+        integer("disturbances.seed", self.seed, 0, 2**63 - 1, ParameterError)
+
+
+@dataclass(frozen=True)
+class FallCriteria:
+    """When the walk counts as a fall.
+
+    Attributes:
+        min_height_ratio: fall if the pelvis drops below this fraction of its initial height
+            above the ground, in (0, 1).
+        max_tilt_deg: fall if the pelvis z axis tilts more than this from the vertical [deg],
+            in (0, 90].
+        foot_contacts_only: fall if any link other than the feet touches the ground.
+    """
+
+    min_height_ratio: float = 0.6
+    max_tilt_deg: float = 30.0
+    foot_contacts_only: bool = True
+
+    def __post_init__(self) -> None:
+        in_range("fall.min_height_ratio", self.min_height_ratio, 0.0, 1.0, low_open=True,
+                 high_open=True, error=ParameterError)  # fmt: skip
+        in_range("fall.max_tilt_deg", self.max_tilt_deg, 0.0, 90.0, low_open=True,
+                 error=ParameterError)  # fmt: skip
+        if not isinstance(self.foot_contacts_only, bool):
+            raise ParameterError(
+                "fall.foot_contacts_only", self.foot_contacts_only, "True or False"
+            )
+
+
+_PARTS: dict[str, type] = {
+    "timing": TimingSettings,
+    "swing": SwingSettings,
+    "com_height": ComHeightSettings,
+    "servo": ServoSettings,
+    "contact": ContactSettings,
+    "feedback": FeedbackSettings,
+    "disturbances": DisturbanceSettings,
+    "fall": FallCriteria,
+}
+
+
+@dataclass(frozen=True)
+class WalkSettings:
+    """Every setting of a simulated walk (module docstring).
+
+    Attributes:
+        timing, swing, com_height, servo, contact, feedback, disturbances, fall: the parts.
+        reference_shape: ZMP transfer shape of :func:`zmpbench.zmp_reference`.
+        plan_per_step: True: each step in its own T frame (the paper); False: the whole walk in
+            T of the first support foot.
+        robot: a registered robot (:func:`zmpbench.robots.list_robots`).
+        engine: the physics engine.
+    """
+
+    timing: TimingSettings = field(default_factory=TimingSettings)
+    swing: SwingSettings = field(default_factory=SwingSettings)
+    com_height: ComHeightSettings = field(default_factory=ComHeightSettings)
+    servo: ServoSettings = field(default_factory=ServoSettings)
+    contact: ContactSettings = field(default_factory=ContactSettings)
+    feedback: FeedbackSettings = field(default_factory=FeedbackSettings)
+    disturbances: DisturbanceSettings = field(default_factory=DisturbanceSettings)
+    fall: FallCriteria = field(default_factory=FallCriteria)
+    reference_shape: str = "linear"
+    plan_per_step: bool = True
+    robot: str = "hoap2"
+    engine: str = "pybullet"
+
+    def __post_init__(self) -> None:
+        for name, cls in _PARTS.items():
+            part = getattr(self, name)
+            if isinstance(part, Mapping):
+                object.__setattr__(self, name, _build(cls, name, part))
+            elif not isinstance(part, cls):
+                raise ParameterError(name, part, f"a {cls.__name__} or a mapping of its fields")
+        _choice("reference_shape", self.reference_shape, REFERENCE_SHAPES)
+        if not isinstance(self.plan_per_step, bool):
+            raise ParameterError("plan_per_step", self.plan_per_step, "True or False")
+        if not isinstance(self.robot, str) or not self.robot:
+            raise ParameterError("robot", self.robot, "a registered robot name")
+        _choice("engine", self.engine, ENGINES)
+
+    # -- dotted paths ------------------------------------------------------------------------
+    @classmethod
+    def paths(cls) -> tuple[str, ...]:
+        """Every setting's dotted path, e.g. ``"swing.height"``."""
+        out = []
+        for f in dataclasses.fields(cls):
+            if f.name in _PARTS:
+                out += [f"{f.name}.{g.name}" for g in dataclasses.fields(_PARTS[f.name])]
+            else:
+                out.append(f.name)
+        return tuple(out)
+
+    def get(self, path: str) -> Any:
+        """The value at a dotted (or flat, :data:`FLAT_NAMES`) path."""
+        path = _resolve(path)
+        obj: Any = self
+        for part in path.split("."):
+            obj = getattr(obj, part)
+        return obj
+
+    def __getitem__(self, path: str) -> Any:
+        return self.get(path)
+
+    def replace(self, changes: Mapping[str, Any] | None = None, **more: Any) -> WalkSettings:
+        """A copy with the settings at dotted (or flat) paths changed; validated again."""
+        nested: dict[str, Any] = {}
+        typed: dict[str, str] = {}  # dotted path -> the flat name the caller used
+        for key, value in {**dict(changes or {}), **more}.items():
+            path = _resolve(key)
+            if path != key:
+                typed[path] = key
+            head, _, tail = path.partition(".")
+            if tail:
+                nested.setdefault(head, {})[tail] = value
+            else:
+                nested[head] = value
+        try:
+            return dataclasses.replace(self, **self._parts(nested))
+        except ParameterError as exc:
+            flat = typed.get(exc.name)
+            if flat is None:
+                raise
+            raise ParameterError(flat, exc.value, exc.accepted, f"the setting {exc.name}") from None
+
+    def _parts(self, nested: Mapping[str, Any]) -> dict[str, Any]:
+        kwargs: dict[str, Any] = {}
+        for head, value in nested.items():
+            if head in _PARTS and isinstance(value, Mapping):
+                base = getattr(self, head)
+                unknown = sorted(set(value) - {f.name for f in dataclasses.fields(base)})
+                if unknown:
+                    raise ParameterError(
+                        f"{head}.{unknown[0]}", value[unknown[0]], "a known setting"
+                    )
+                kwargs[head] = dataclasses.replace(base, **value)
+            else:
+                kwargs[head] = value
+        return kwargs
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any] | None) -> WalkSettings:
+        """Settings from a nested mapping (as :meth:`to_dict` writes), dotted or flat keys."""
+        if data is None:
+            return cls()
+        if not isinstance(data, Mapping):
+            raise ParameterError("settings", data, "a mapping of settings")
+        flat: dict[str, Any] = {}
+        for key, value in data.items():
+            if key in _PARTS and isinstance(value, Mapping):
+                flat.update({f"{key}.{k}": v for k, v in value.items()})
+            else:
+                flat[key] = value
+        return cls().replace(flat)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The nested mapping of every setting (tuples as lists, pushes as mappings)."""
+        return _plain(dataclasses.asdict(self))
+
+
+#: Flat keyword names of earlier versions and the dotted path each means.
+FLAT_NAMES: dict[str, str] = {
+    "generator_dt": "timing.generator_dt",
+    "physics_dt": "timing.physics_dt",
+    "control_dt": "timing.control_dt",
+    "ik_dt": "timing.ik_dt",
+    "settle_time": "timing.settle_time",
+    "max_time": "timing.max_time",
+    "swing_height": "swing.height",
+    "swing_window": "swing.window",
+    "swing_toe_pitch_deg": "swing.toe_pitch_deg",
+    "swing_toe_peak": "swing.toe_peak",
+    "swing_toe_end": "swing.toe_end",
+    "heel_off_share": "swing.heel_off_share",
+    "swing_rise_end": "swing.rise_end",
+    "com_height": "com_height.height",
+    "com_rise_fraction": "com_height.rise_fraction",
+    "com_blend_share": "com_height.blend_share",
+    "swing_up_com_lift": "com_height.swing_up_lift",
+    "swing_down_com_lift": "com_height.swing_down_lift",
+    "pelvis_mode": "com_height.pelvis_mode",
+    "servo_bandwidth": "servo.bandwidth",
+    "position_gain": "servo.position_gain",
+    "lateral_friction": "contact.lateral_friction",
+    "solver_iterations": "contact.solver_iterations",
+    "feedback": "feedback.mode",
+    "pushes": "disturbances.pushes",
+    "sensor_noise_n": "disturbances.sensor_noise_n",
+    "seed": "disturbances.seed",
+}
+
+
+def _resolve(key: str) -> str:
+    if not isinstance(key, str):
+        raise ParameterError("setting", key, "a dotted setting name")
+    path = FLAT_NAMES.get(key, key)
+    if path not in WalkSettings.paths() and path not in _PARTS:
+        raise ParameterError(
+            "setting", key, f"one of {list(WalkSettings.paths())} (or a flat name of FLAT_NAMES)"
+        )
+    return path
+
+
+def _build(cls: type, name: str, values: Mapping[str, Any]) -> Any:
+    known = {f.name for f in dataclasses.fields(cls)}
+    for key in values:
+        if key not in known:
+            raise ParameterError(f"{name}.{key}", values[key], f"a setting among {sorted(known)}")
+    return cls(**values)
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def split_flat(options: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
+    """``options`` split into (settings changes by flat name or dotted path, the rest)."""
+    changes, rest = {}, {}
+    for key, value in options.items():
+        if FLAT_NAMES.get(key, key) in WalkSettings.paths():
+            changes[key] = value  # resolved by replace(), which names it as given
+        else:
+            rest[key] = value
+    return changes, rest
+
+
+def servo_gain(settings: WalkSettings) -> float:
+    """PyBullet's position gain of the servos: ``bandwidth * physics_dt`` unless set."""
+    if settings.servo.position_gain is not None:
+        return settings.servo.position_gain
+    return settings.servo.bandwidth * settings.timing.physics_dt
+
+
+__all__ = [
+    "ComHeightSettings",
+    "ContactSettings",
+    "DisturbanceSettings",
+    "FLAT_NAMES",
+    "FallCriteria",
+    "FeedbackSettings",
+    "Push",
+    "ServoSettings",
+    "SwingSettings",
+    "TimingSettings",
+    "WalkSettings",
+    "servo_gain",
+    "split_flat",
+]
