@@ -1,0 +1,79 @@
+"""The control loop: open loop reads the plan, the online IK reproduces it, the estimator sees
+the simulated body, re-planning needs a generator that can."""
+
+import numpy as np
+import pytest
+
+from zmpbench import FootstepPlan
+from zmpbench.errors import CapabilityError
+from zmpbench.robots import get_robot
+from zmpbench.sim import simulate_walk
+from zmpbench.sim.controller import walking_com_height
+from zmpbench.sim.estimation import GroundTruthEstimator, KinematicEstimator
+from zmpbench.sim.settings import WalkSettings
+from zmpbench.sim.stabilizer import IdentityStabilizer, get_stabilizer, register_stabilizer
+
+H = walking_com_height()[0]
+
+
+def short_plan(n_steps: int = 2) -> FootstepPlan:
+    base = FootstepPlan.straight_walk(n_steps, 0.1, 0.078, 1.5, initial_rest=0.5, final_rest=0.5)
+    return base.with_dsp_from_jerk_bound(20, 0.2, H)
+
+
+@register_stabilizer
+class _OnlineIdentity(IdentityStabilizer):
+    """The identity, but not flagged as such: the loop solves the IK online."""
+
+    name = "test_online_identity"
+    is_identity = False
+
+
+@pytest.mark.slow
+def test_online_ik_reproduces_the_precomputed_joint_targets():
+    """With the IK solved during the walk (knots every 5 ms, linear between them) the measured
+    walk's CoM stays within 0.5 mm (0.22 mm measured) of the open-loop one that reads the precomputed spline."""
+    a = simulate_walk(short_plan(), "convolution_sum")
+    b = simulate_walk(
+        short_plan(), "convolution_sum",
+        settings=WalkSettings().replace({"feedback.stabilizer": "test_online_identity"}),
+    )  # fmt: skip
+    assert a.completed and b.completed
+    np.testing.assert_allclose(b.com_target, a.com_target, atol=1e-12)
+    assert np.abs(b.com - a.com).max() < 5e-4
+
+
+@pytest.mark.slow
+def test_the_kinematic_estimate_follows_the_simulated_com():
+    """Encoders + stance-foot kinematics + IMU give the CoM within 2 mm of the simulated body's
+    over a whole open-loop walk, and the ground-truth estimator is the body's CoM."""
+    robot = get_robot()
+    errs, truth = [], []
+
+    def watch(t, world):
+        m = world.read()
+        if kin is not None and int(round(t * 1000)) % 20 == 0:
+            e = kin.update(t, m, world)
+            g = gt.update(t, m, world)
+            errs.append(np.linalg.norm(e.com - m.com))
+            truth.append(np.linalg.norm(g.com - m.com))
+
+    from zmpbench.sim.controller import WalkingController
+
+    ctrl = WalkingController(short_plan(), "convolution_sum")
+    kin = KinematicEstimator(robot, ctrl, robot.joint_names, 0.02)
+    gt = GroundTruthEstimator(0.02)
+    res = simulate_walk(short_plan(), "convolution_sum", on_step=watch)
+    assert res.completed
+    assert max(errs) < 2e-3  # 0.78 mm measured
+    assert max(truth) == 0.0
+
+
+def test_replanning_needs_a_generator_that_replans_from_state():
+    with pytest.raises(CapabilityError, match="replans_from_state"):
+        simulate_walk(short_plan(1), "convolution_sum", feedback="replan", max_time=0.1)
+
+
+def test_unknown_stabilizer_is_a_typed_error_listing_the_known():
+    with pytest.raises(KeyError, match="identity"):
+        get_stabilizer("lqr")

@@ -1,0 +1,74 @@
+"""WalkSettings: one validated object, addressed by dotted paths, round-tripped through dicts."""
+
+import dataclasses
+
+import pytest
+
+from zmpbench.errors import ParameterError
+from zmpbench.sim.settings import FLAT_NAMES, Push, WalkSettings
+
+
+def test_every_path_is_addressable_and_flat_names_map_to_one_path():
+    s = WalkSettings()
+    paths = WalkSettings.paths()
+    assert len(paths) == len(set(paths))
+    for path in paths:
+        assert s.get(path) == s[path]
+    for flat, path in FLAT_NAMES.items():
+        assert path in paths, flat
+        assert s.get(flat) == s.get(path)
+
+
+def test_dict_round_trip_and_flat_equals_dotted():
+    s = WalkSettings().replace(
+        {"swing.height": 0.03, "feedback.mode": "replan", "timing.control_dt": 0.002}
+    )
+    s = s.replace(pushes=[{"start": 1.0, "duration": 0.1, "force": (5.0, 0.0, 0.0)}])
+    assert WalkSettings.from_dict(s.to_dict()) == s
+    assert s.disturbances.pushes == (Push(1.0, 0.1, (5.0, 0.0, 0.0)),)
+    assert WalkSettings().replace(swing_height=0.03) == WalkSettings().replace(
+        {"swing.height": 0.03}
+    )
+    assert s.timing.control_every == 2
+
+
+@pytest.mark.parametrize(
+    ("path", "value"),
+    [
+        ("timing.physics_dt", 0.0), ("timing.physics_dt", float("nan")),
+        ("timing.ik_dt", 0.0015), ("timing.control_dt", 0.0015), ("timing.generator_dt", 1e-4),
+        ("timing.settle_time", 1e300), ("timing.max_time", -1.0), ("swing.height", 0.5),
+        ("swing.window", (0.6, 0.5)), ("swing.window", "ab"), ("swing.toe_end", 0.1),
+        ("com_height.height", 0.0), ("com_height.pelvis_mode", "free"),
+        ("servo.bandwidth", 0.0), ("contact.solver_iterations", 0),
+        ("contact.solver_iterations", 2.5), ("contact.lateral_friction", float("nan")),
+        ("feedback.mode", "closed"), ("feedback.estimator", "oracle"),
+        ("disturbances.sensor_noise_n", -1.0), ("disturbances.seed", -1),
+        ("disturbances.seed", "x"), ("disturbances.pushes", "push"),
+        ("fall.max_tilt_deg", 0.0), ("reference_shape", "cubic"), ("plan_per_step", "yes"),
+        ("engine", "webots"),
+    ],
+)  # fmt: skip
+def test_a_bad_value_names_its_setting_and_value(path, value):
+    with pytest.raises(ParameterError) as err:
+        WalkSettings().replace({path: value})
+    assert err.value.name == path
+
+
+def test_unknown_settings_are_refused_naming_them():
+    with pytest.raises(ParameterError, match="swing.heigth"):
+        WalkSettings().replace({"swing.heigth": 0.1})
+    with pytest.raises(ParameterError, match="swing.heigth"):
+        WalkSettings.from_dict({"swing": {"heigth": 0.1}})
+    with pytest.raises(ParameterError, match="a mapping"):
+        WalkSettings.from_dict([("swing.height", 0.1)])
+
+
+def test_a_flat_name_out_of_range_is_named_as_given():
+    with pytest.raises(ParameterError, match=r"swing_height = 0\.5 .*swing\.height"):
+        WalkSettings().replace(swing_height=0.5)
+
+
+def test_settings_are_frozen():
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        WalkSettings().swing.height = 0.1  # type: ignore[misc]
