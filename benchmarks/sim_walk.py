@@ -6,8 +6,13 @@ Run ``python benchmarks/sim_walk.py [--generator NAME] [--out benchmarks/results
 * real-time factor = simulated seconds / wall seconds of the whole :func:`simulate_walk` call
   (generation, IK, servo targets, physics, measurements, fall checks);
 * overhead ratio = that wall time / the wall time of bare ``stepSimulation`` of the same world
-  (same :class:`HoapWorld` settings, same initial pose, constant targets) for the same number of
-  physics steps. Target: <= 1.30.
+  (same :class:`~zmpbench.sim.pybullet_world.PyBulletWorld` settings, same initial pose, constant
+  targets) for the same number of physics steps. Target: <= 1.30;
+* the control loop's own cost per tick [us] = (the loop's wall time - bare physics) / ticks:
+  sensing, targets, recording and fall checks, what a faster engine leaves as the larger share.
+
+With ``--replan`` a second table does the same for ``linear_mpc`` re-planning from the kinematic
+estimate at every MPC tick (``feedback.mode = "replan"``).
 
 Each is the median of ``--repeat`` runs (default 3) after the walk has been run once to warm up
 (imports, URDF parsing). The two runs are sequential, on an otherwise idle machine.
@@ -16,6 +21,7 @@ Each is the median of ``--repeat`` runs (default 3) after the walk has been run 
 from __future__ import annotations
 
 import argparse
+import os
 import platform
 import statistics
 import time
@@ -24,15 +30,17 @@ from pathlib import Path
 
 import pybullet
 
-from zmpbench.robots.hoap2.world import HoapWorld
 from zmpbench.sim import paper_plan, simulate_walk
 from zmpbench.sim.controller import WalkingController
-from zmpbench.sim.walk import PAPER_GENERATOR_DT_S
+from zmpbench.sim.pybullet_world import PyBulletWorld
+from zmpbench.sim.settings import WalkSettings, servo_gain
 
 
-def bare_physics(ctrl: WalkingController, n_steps: int, position_gain: float) -> float:
+def bare_physics(ctrl: WalkingController, n_steps: int, settings: WalkSettings) -> float:
     """Wall time [s] of ``n_steps`` bare physics steps of the same world, from the same pose."""
-    with HoapWorld(timestep=ctrl.physics_dt, position_gain=position_gain) as w:
+    with PyBulletWorld(
+        ctrl.robot, timestep=ctrl.physics_dt, position_gain=servo_gain(settings)
+    ) as w:
         w.reset_pose(ctrl.initial_joint_angles(), base_pose=ctrl.initial_base())
         step = w.client.stepSimulation
         t0 = time.perf_counter()
@@ -41,47 +49,75 @@ def bare_physics(ctrl: WalkingController, n_steps: int, position_gain: float) ->
         return time.perf_counter() - t0
 
 
+def measure(generator: str, settings: WalkSettings, repeat: int) -> dict[str, float]:
+    """Medians over ``repeat`` walks (after one warm-up) of the walk and of bare physics."""
+    plan = paper_plan()
+    simulate_walk(plan, generator, settings=settings)  # warm-up
+    walks, bares = [], []
+    for _ in range(repeat):
+        res = simulate_walk(plan, generator, settings=settings)
+        assert res.completed and not res.fell, res.fall_reason
+        walks.append(res)
+        ctrl = WalkingController(plan, generator, settings=settings)
+        bares.append(bare_physics(ctrl, len(res), settings))
+    n = len(walks[0])
+    out = {k: statistics.median(r.timings[k] for r in walks) for k in walks[0].timings}
+    out.update(
+        wall=statistics.median(r.wall_time_s for r in walks), bare=statistics.median(bares),
+        sim_t=walks[0].duration, n=n, swings=walks[0].plan.n_swings,
+        ticks=n / settings.timing.control_every, replans=walks[0].replans,
+    )  # fmt: skip
+    return out
+
+
+def table(title: str, m: dict[str, float]) -> list[str]:
+    n, wall, bare = m["n"], m["wall"], m["bare"]
+    loop_us = (m["simulation"] - bare) / m["ticks"] * 1e6
+    return [
+        f"## {title}",
+        "",
+        "| quantity | value |",
+        "| --- | --- |",
+        f"| walk wall time (whole `simulate_walk`) | {wall:.2f} s |",
+        f"| real-time factor (simulated s / wall s) | {m['sim_t'] / wall:.2f} |",
+        f"| bare physics, same world, same steps | {bare:.2f} s ({bare / n * 1e6:.0f} us/step) |",
+        f"| walk / bare physics | {wall / bare:.3f} (target <= 1.30) |",
+        f"| the loop's own cost per control tick | {loop_us:.0f} us ({int(m['ticks'])} ticks) |",
+        f"| of which: generation | {m['generation']:.3f} s |",
+        f"| of which: IK (5 ms knots) and splines, ahead | {m['ik']:.3f} s |",
+        f"| of which: the control loop with physics | {m['simulation']:.2f} s |",
+        f"| generator ticks re-planned from the state | {int(m['replans'])} |",
+        "",
+    ]
+
+
 def main(argv: list[str] | None = None) -> str:
     """Run the benchmark and write the Markdown table; returns it."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--generator", default="convolution_sum")
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--replan", action="store_true", help="also linear_mpc re-planning")
     ap.add_argument("--out", type=Path, default=Path(__file__).with_name("results"))
     args = ap.parse_args(argv)
     warnings.filterwarnings("ignore")
-    plan = paper_plan()
-    simulate_walk(plan, args.generator, generator_dt=PAPER_GENERATOR_DT_S)  # warm-up
-    walks, bares = [], []
-    for _ in range(args.repeat):
-        res = simulate_walk(plan, args.generator, generator_dt=PAPER_GENERATOR_DT_S)
-        assert res.completed and not res.fell, res.fall_reason
-        walks.append(res)
-        ctrl = WalkingController(plan, args.generator, generator_dt=PAPER_GENERATOR_DT_S)
-        bares.append(bare_physics(ctrl, len(res), res.settings["position_gain"]))
-    wall = statistics.median(r.wall_time_s for r in walks)
-    bare = statistics.median(bares)
-    sim_t = walks[0].duration
-    parts = {k: statistics.median(r.timings[k] for r in walks) for k in walks[0].timings}
-    n = len(walks[0])
+    m = measure(args.generator, WalkSettings(), args.repeat)
     lines = [
         "# Benchmark: the fig9 walk (`benchmarks/sim_walk.py`)",
         "",
-        f"Generator `{args.generator}`, paper walk ({walks[0].plan.n_swings} swings, "
-        f"{sim_t:.3f} s simulated, {n} physics steps of {walks[0].physics_dt * 1e3:g} ms), "
-        f"median of {args.repeat} runs. Machine: {platform.machine()}, Python "
-        f"{platform.python_version()}, PyBullet {pybullet.getAPIVersion()}.",
+        f"Paper walk ({m['swings']} swings, {m['sim_t']:.3f} s simulated, {m['n']} physics steps "
+        f"of 1 ms, control tick every step), median of {args.repeat} runs. Machine: "
+        f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
+        f"PyBullet {pybullet.getAPIVersion()}; load average at the start "
+        f"{os.getloadavg()[0]:.2f}.",
         "",
-        "| quantity | value |",
-        "| --- | --- |",
-        f"| walk wall time (whole `simulate_walk`) | {wall:.2f} s |",
-        f"| real-time factor (simulated s / wall s) | {sim_t / wall:.2f} |",
-        f"| bare physics, same world, same steps | {bare:.2f} s ({bare / n * 1e6:.0f} us/step) |",
-        f"| walk / bare physics | {wall / bare:.3f} (target <= 1.30) |",
-        f"| of which: generation | {parts['generation']:.3f} s |",
-        f"| of which: IK (5 ms knots) and splines | {parts['ik']:.3f} s |",
-        f"| of which: physics loop with targets and measurements | {parts['simulation']:.2f} s |",
-        "",
+        *table(f"`{args.generator}`, open loop (the paper's scheme)", m),
     ]
+    if args.replan:
+        settings = WalkSettings().replace({"feedback.mode": "replan"})
+        lines += table(
+            "`linear_mpc`, re-planning from the kinematic estimate",
+            measure("linear_mpc", settings, args.repeat),
+        )
     text = "\n".join(lines)
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "sim_walk.md").write_text(text)
