@@ -23,7 +23,34 @@ from typing import ClassVar, Literal
 
 import numpy as np
 
+from zmpbench.errors import ZmpBenchError
+
 Side = Literal["R", "L"]
+
+
+class KinematicsError(ZmpBenchError, ValueError):
+    """Base class of kinematics errors (part of the zmpbench error family)."""
+
+
+class UnreachableError(KinematicsError):
+    """A leg target is outside the workspace or needs an angle outside a joint range.
+
+    Attributes:
+        side: ``"R"`` or ``"L"``.
+        target: the requested 4x4 sole pose relative to the pelvis (copy).
+        limit: which limit was hit (e.g. ``"reach"``, ``"knee"``, ``"lleg_hip_roll"``).
+    """
+
+    def __init__(self, side: str, target: np.ndarray, limit: str, detail: str) -> None:
+        self.side = side
+        self.target = np.array(target, dtype=float, copy=True)
+        self.limit = limit
+        p = self.target[:3, 3]
+        super().__init__(
+            f"{side} leg target position ({p[0]:.6f}, {p[1]:.6f}, {p[2]:.6f}) m, "
+            f"rotation {np.array2string(self.target[:3, :3], precision=6, separator=', ')} "
+            f"is unreachable: {limit}: {detail}"
+        )
 
 
 @dataclass(frozen=True)

@@ -1,5 +1,8 @@
 """HOAP-2 leg forward kinematics, closed-form leg inverse kinematics and a model-side whole-body CoM.
 
+The generic code of :mod:`zmpbench.robots.kinematics` bound to :data:`~zmpbench.robots.hoap2.params.HOAP2`
+(:data:`LEGS`); the functions below are its methods, kept as module functions for their users.
+
 Frames (see ``docs/hoap2_model.md``): poses are 4x4 homogeneous transforms in metres. The leg
 chain from the pelvis (``ROOT``) is ``Tz(±0.039 y) Rz(hip_yaw) Rx(hip_roll) Ry(hip_pitch)
 T(0,0,-0.1) Ry(knee) T(0,0,-0.1) Ry(ankle_pitch) Rx(ankle_roll) T(0,0,-0.037)``; the end frame is
@@ -8,108 +11,60 @@ the ankle axes, axes parallel to the foot. (The sole centre is 0.009 m ahead of 
 
 Angles are radians, in the order hip yaw, hip roll, hip pitch, knee, ankle pitch, ankle roll. Leg IK
 never clips: a target that cannot be reached, or needs an angle outside the joint ranges of
-:mod:`zmpbench.robots.hoap2.params`, raises :class:`UnreachableError`.
+:mod:`zmpbench.robots.hoap2.params`, raises :class:`UnreachableError` (defined, with
+:class:`KinematicsError`, in :mod:`zmpbench.robots.base`; re-exported here).
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
-from typing import Literal
 
 import numpy as np
 
-from zmpbench.errors import ZmpBenchError
 from zmpbench.frames import rot_x, rot_y, rot_z
-from zmpbench.robots.hoap2.params import (
-    ANKLE_TO_SOLE_M,
-    HIP_Y_M,
-    LEG_JOINT_SUFFIXES,
-    LINKS,
-    SHANK_M,
-    THIGH_M,
-    leg_limits_deg,
+from zmpbench.robots.base import KinematicsError, Side, UnreachableError
+from zmpbench.robots.hoap2.params import HOAP2
+from zmpbench.robots.kinematics import (
+    LIMIT_TOL_RAD,
+    REACH_TOL,
+    LegKinematics,
+    decompose_zxy,
+    leg_joint_names_for,
+    normalize_side,
 )
 
-Side = Literal["R", "L"]
+__all__ = [
+    "LEGS",
+    "LIMIT_TOL_RAD",
+    "REACH_TOL",
+    "KinematicsError",
+    "Side",
+    "UnreachableError",
+    "decompose_zxy",
+    "hip_position",
+    "leg_fk",
+    "leg_ik",
+    "leg_joint_names_for",
+    "link_poses",
+    "normalize_side",
+    "rot_x",
+    "rot_y",
+    "rot_z",
+    "whole_body_com",
+]
 
-#: Slack (rad) on joint-range checks, for round-off only.
-LIMIT_TOL_RAD = 1e-9
-#: Relative slack on the straight-knee reach, for round-off only.
-REACH_TOL = 1e-12
-
-
-class KinematicsError(ZmpBenchError, ValueError):
-    """Base class of kinematics errors (part of the zmpbench error family)."""
-
-
-class UnreachableError(KinematicsError):
-    """A leg target is outside the workspace or needs an angle outside a joint range.
-
-    Attributes:
-        side: ``"R"`` or ``"L"``.
-        target: the requested 4x4 sole pose relative to ROOT (copy).
-        limit: which limit was hit (e.g. ``"reach"``, ``"knee"``, ``"lleg_hip_roll"``).
-    """
-
-    def __init__(self, side: str, target: np.ndarray, limit: str, detail: str) -> None:
-        self.side = side
-        self.target = np.array(target, dtype=float, copy=True)
-        self.limit = limit
-        p = self.target[:3, 3]
-        super().__init__(
-            f"{side} leg target position ({p[0]:.6f}, {p[1]:.6f}, {p[2]:.6f}) m, "
-            f"rotation {np.array2string(self.target[:3, :3], precision=6, separator=', ')} "
-            f"is unreachable: {limit}: {detail}"
-        )
-
-
-def normalize_side(side: str) -> Side:
-    """Map ``"R"``, ``"r"``, ``"right"`` -> ``"R"`` and the same for left; else raise ValueError."""
-    s = side.strip().lower()
-    if s in ("r", "right"):
-        return "R"
-    if s in ("l", "left"):
-        return "L"
-    raise ValueError(f"side must be 'R' or 'L' (or 'right'/'left'), got {side!r}")
-
-
-_ROT = {"X": rot_x, "Y": rot_y, "Z": rot_z}
-
-
-def decompose_zxy(r: np.ndarray) -> tuple[float, float, float]:
-    """Angles (a, b, c) rad with ``r = Rz(a) Rx(b) Ry(c)`` and ``b`` in [-pi/2, pi/2]."""
-    b = math.asin(max(-1.0, min(1.0, r[2, 1])))
-    a = math.atan2(-r[0, 1], r[1, 1])
-    c = math.atan2(-r[2, 0], r[2, 2])
-    return a, b, c
+#: The HOAP-2 kinematics (:class:`~zmpbench.robots.kinematics.LegKinematics` of ``HOAP2``).
+LEGS = LegKinematics(HOAP2)
 
 
 def hip_position(side: str) -> np.ndarray:
     """Hip joint centre (the meeting point of the three hip axes) in ROOT (m)."""
-    s = normalize_side(side)
-    return np.array([0.0, -HIP_Y_M if s == "R" else HIP_Y_M, 0.0])
+    return LEGS.hip_position(side)
 
 
 def leg_fk(side: str, q: Sequence[float]) -> np.ndarray:
     """Sole-frame pose (4x4, m) relative to ROOT for leg angles ``q`` (6 values, rad, hip yaw first)."""
-    if len(q) != 6:
-        raise ValueError(f"leg_fk needs 6 angles, got {len(q)}")
-    q1, q2, q3, q4, q5, q6 = (float(a) for a in q)
-    r_hip = rot_z(q1) @ rot_x(q2) @ rot_y(q3)
-    r_knee = r_hip @ rot_y(q4)
-    r_foot = r_knee @ rot_y(q5) @ rot_x(q6)
-    down = np.array([0.0, 0.0, -1.0])
-    p = (
-        hip_position(side)
-        + r_hip @ (THIGH_M * down)
-        + r_knee @ (SHANK_M * down)
-        + r_foot @ (ANKLE_TO_SOLE_M * down)
-    )
-    t = np.eye(4)
-    t[:3, :3] = r_foot
-    t[:3, 3] = p
-    return t
+    return LEGS.leg_fk(side, q)
 
 
 def leg_ik(side: str, pose: np.ndarray) -> np.ndarray:
@@ -120,67 +75,7 @@ def leg_ik(side: str, pose: np.ndarray) -> np.ndarray:
     would leave its range, if any angle leaves its joint range, or (as a final guard) if FK of the
     result does not reproduce the target to 1e-9.
     """
-    s = normalize_side(side)
-    t = np.asarray(pose, dtype=float)
-    if t.shape != (4, 4):
-        raise ValueError(f"pose must be a 4x4 matrix, got shape {t.shape}")
-    r_foot = t[:3, :3]
-    if not np.allclose(r_foot.T @ r_foot, np.eye(3), atol=1e-9) or np.linalg.det(r_foot) < 0:
-        raise ValueError("pose rotation is not a proper rotation matrix")
-    ankle = t[:3, 3] + r_foot @ np.array([0.0, 0.0, ANKLE_TO_SOLE_M])
-    # hip seen from the ankle, in foot axes
-    r = r_foot.T @ (hip_position(s) - ankle)
-    c = float(np.linalg.norm(r))
-    a_len, b_len = THIGH_M, SHANK_M
-    reach = a_len + b_len
-    if c > reach * (1.0 + REACH_TOL):
-        raise UnreachableError(
-            s, t, "reach", f"hip-ankle distance {c:.6f} m > thigh+shank {reach:.6f} m"
-        )
-    cos_knee = (c * c - a_len * a_len - b_len * b_len) / (2.0 * a_len * b_len)
-    cos_knee = min(1.0, cos_knee)  # round-off within REACH_TOL only
-    if cos_knee < -1.0:
-        raise UnreachableError(s, t, "knee", "hip-ankle distance too short")
-    q4 = math.acos(cos_knee)
-    lim = {k: tuple(math.radians(x) for x in v) for k, v in leg_limits_deg(s).items()}
-    if q4 > lim["knee"][1] + LIMIT_TOL_RAD:
-        raise UnreachableError(
-            s,
-            t,
-            "knee",
-            f"needs knee {math.degrees(q4):.3f} deg > {math.degrees(lim['knee'][1]):.1f} deg",
-        )
-    # ankle: roll from the lateral component, pitch from the sagittal one
-    q6 = math.atan2(r[1], r[2])
-    if q6 > math.pi / 2:
-        q6 -= math.pi
-    elif q6 < -math.pi / 2:
-        q6 += math.pi
-    alpha = math.asin(max(-1.0, min(1.0, a_len * math.sin(math.pi - q4) / c))) if c > 0 else 0.0
-    q5 = -math.atan2(r[0], math.copysign(math.hypot(r[1], r[2]), r[2])) - alpha
-    r_hip = r_foot @ rot_x(q6).T @ rot_y(q4 + q5).T
-    q1, q2, q3 = decompose_zxy(r_hip)
-    q = np.array([q1, q2, q3, q4, q5, q6])
-    names = leg_joint_names_for(s)
-    for k, (name, suffix) in enumerate(zip(names, LEG_JOINT_SUFFIXES, strict=True)):
-        lo, hi = lim[suffix]
-        if not (lo - LIMIT_TOL_RAD <= q[k] <= hi + LIMIT_TOL_RAD):
-            raise UnreachableError(
-                s,
-                t,
-                name,
-                f"needs {math.degrees(q[k]):.3f} deg outside [{math.degrees(lo):.1f}, {math.degrees(hi):.1f}] deg",
-            )
-    check = leg_fk(s, q)
-    if not np.allclose(check, t, atol=1e-9, rtol=0.0):
-        raise UnreachableError(s, t, "geometry", "no exact solution (FK of the IK result differs)")
-    return q
-
-
-def leg_joint_names_for(side: str) -> tuple[str, ...]:
-    """Model joint names of one leg, hip yaw first."""
-    p = "rleg" if normalize_side(side) == "R" else "lleg"
-    return tuple(f"{p}_{k}" for k in LEG_JOINT_SUFFIXES)
+    return LEGS.leg_ik(side, pose)
 
 
 def link_poses(
@@ -190,32 +85,11 @@ def link_poses(
 
     Missing joints are taken as zero. Uses the link table of :mod:`params` (no PyBullet).
     """
-    q = q or {}
-    out: dict[str, np.ndarray] = {}
-    for lk in LINKS:
-        if lk.parent is None:
-            out[lk.name] = np.eye(4) if base is None else np.asarray(base, dtype=float).copy()
-            continue
-        t = np.eye(4)
-        t[:3, 3] = lk.origin
-        if lk.joint_type == "revolute":
-            assert lk.axis is not None and lk.joint is not None
-            t[:3, :3] = _ROT[lk.axis](float(q.get(lk.joint, 0.0)))
-        out[lk.name] = out[lk.parent] @ t
-    return out
+    return LEGS.link_poses(q, base)
 
 
 def whole_body_com(
     q: Mapping[str, float] | None = None, base: np.ndarray | None = None
 ) -> np.ndarray:
     """Mass-weighted whole-body CoM (m) in ROOT (or world, given the ROOT pose ``base``)."""
-    frames = link_poses(q, base)
-    total = 0.0
-    acc = np.zeros(3)
-    for lk in LINKS:
-        if lk.mass <= 0.0:
-            continue
-        f = frames[lk.name]
-        acc += lk.mass * (f[:3, :3] @ np.asarray(lk.com) + f[:3, 3])
-        total += lk.mass
-    return acc / total
+    return LEGS.whole_body_com(q, base)

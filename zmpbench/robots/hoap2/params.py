@@ -26,6 +26,9 @@ Choices (see ``docs/hoap2_model.md`` for the reasons):
   chest (its root is the chest), which is the same motion with the same sign.
 * V6 rotorInertia values are left out (implausible as armature).
 
+The figures are gathered in :data:`HOAP2`, a :class:`~zmpbench.robots.model.BipedDescription`
+(the URDF builder and the kinematics read only that); the module constants stay for their users.
+
 Conventions: metres, kilograms, kg m^2, radians in the data below unless a name ends in ``_deg``.
 Frame x forward, y left, z up. ``ROOT`` is the pelvis, its origin midway between the hip joints. Every
 link frame is parallel to its parent's at zero joint angles; ``origin`` is the joint position in the
@@ -36,108 +39,51 @@ link axes (matrix entries, so ``ixy`` is the (0, 1) entry of the tensor).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import Literal
 
-import numpy as np
+from zmpbench.robots.model import (
+    AXIS_VECTORS,
+    LEG_AXES,
+    LEG_JOINT_SUFFIXES,
+    ZERO_INERTIA,
+    Axis,
+    BipedDescription,
+    Box,
+    Inertia,
+    JointType,
+    LinkSpec,
+    MassProps,
+    Shape,
+    Sphere,
+    build_links,
+    joint_names,
+    mirror_range,
+)
 
-Axis = Literal["X", "Y", "Z"]
-JointType = Literal["floating", "revolute", "fixed"]
-
-AXIS_VECTORS: dict[str, tuple[float, float, float]] = {
-    "X": (1.0, 0.0, 0.0),
-    "Y": (0.0, 1.0, 0.0),
-    "Z": (0.0, 0.0, 1.0),
-}
-
-
-@dataclass(frozen=True)
-class Inertia:
-    """Inertia tensor about the CoM, in link axes (kg m^2); off-diagonals are matrix entries."""
-
-    ixx: float
-    ixy: float
-    ixz: float
-    iyy: float
-    iyz: float
-    izz: float
-
-    def matrix(self) -> np.ndarray:
-        """Return the symmetric 3x3 tensor (kg m^2)."""
-        return np.array(
-            [
-                [self.ixx, self.ixy, self.ixz],
-                [self.ixy, self.iyy, self.iyz],
-                [self.ixz, self.iyz, self.izz],
-            ]
-        )
-
-
-ZERO_INERTIA = Inertia(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-
-
-@dataclass(frozen=True)
-class Box:
-    """Primitive box shape: full edge lengths ``size`` (m), centre ``centre`` in the link frame (m)."""
-
-    size: tuple[float, float, float]
-    centre: tuple[float, float, float]
-
-
-@dataclass(frozen=True)
-class Sphere:
-    """Primitive sphere shape: ``radius`` (m), centre ``centre`` in the link frame (m)."""
-
-    radius: float
-    centre: tuple[float, float, float]
-
-
-Shape = Box | Sphere
-
-
-@dataclass(frozen=True)
-class LinkSpec:
-    """One link and the joint that connects it to its parent.
-
-    Attributes:
-        name: link name (V6 names where V6 has the link).
-        parent: parent link name, ``None`` for the pelvis.
-        joint: joint name (``None`` for the pelvis).
-        joint_type: ``"floating"``, ``"revolute"`` or ``"fixed"``.
-        axis: joint axis in the link frame (``None`` unless revolute).
-        origin: joint position in the parent link's frame (m).
-        mass: kg.
-        com: centre of mass in the link frame (m).
-        inertia: tensor about the CoM (kg m^2).
-        limit_deg: joint range (deg), ``None`` unless revolute.
-        collision: primitive collision boxes (m), also used as visuals.
-        source: where the figures come from.
-    """
-
-    name: str
-    parent: str | None
-    joint: str | None
-    joint_type: JointType
-    axis: Axis | None
-    origin: tuple[float, float, float]
-    mass: float = 0.0
-    com: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    inertia: Inertia = ZERO_INERTIA
-    limit_deg: tuple[float, float] | None = None
-    collision: tuple[Shape, ...] = ()
-    source: str = "V6"
-
-    @property
-    def limit_rad(self) -> tuple[float, float] | None:
-        """Joint range in radians, or ``None``."""
-        if self.limit_deg is None:
-            return None
-        return (math.radians(self.limit_deg[0]), math.radians(self.limit_deg[1]))
-
-
-def mirror_range(r: tuple[float, float]) -> tuple[float, float]:
-    """Mirror a joint range about zero: ``[lo, hi] -> [-hi, -lo]`` (for X/Z joints of the other side)."""
-    return (-r[1], -r[0])
+__all__ = [  # the model's data classes live in zmpbench.robots.model; re-exported here
+    "AXIS_VECTORS",
+    "HOAP2",
+    "JOINT_NAMES",
+    "LEG_AXES",
+    "LEG_JOINT_SUFFIXES",
+    "LINKS",
+    "LINKS_BY_NAME",
+    "TOTAL_MASS_KG",
+    "ZERO_INERTIA",
+    "Axis",
+    "Box",
+    "Inertia",
+    "JointType",
+    "LinkSpec",
+    "Shape",
+    "Sphere",
+    "arm_limits_deg",
+    "leg_joint_names",
+    "leg_limits_deg",
+    "mirror_range",
+    "stand_pose",
+    "walk_pose",
+]
 
 
 # --- sole, sensors, actuators ------------------------------------------------------------------
@@ -186,9 +132,6 @@ _R_LEG_LIMITS = {
     "ankle_pitch": (-60.0, 60.0),
     "ankle_roll": (-24.0, 24.0),
 }
-LEG_JOINT_SUFFIXES = ("hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll")
-LEG_AXES: tuple[Axis, ...] = ("Z", "X", "Y", "Y", "Y", "X")
-_MIRRORED_LEG = {"hip_yaw", "hip_roll", "ankle_roll"}  # Z or X axes
 
 # --- upper-body limits (deg): Webots, left side; right arm Z/X mirrored ----------------------------
 _L_ARM_LIMITS = {
@@ -207,9 +150,7 @@ NECK_TILT_LIMIT_DEG = (-15.0, 60.0)
 
 def leg_limits_deg(side: Literal["R", "L"]) -> dict[str, tuple[float, float]]:
     """Joint ranges (deg) of one leg, keyed by joint suffix (``"hip_yaw"``...)."""
-    if side == "R":
-        return dict(_R_LEG_LIMITS)
-    return {k: (mirror_range(v) if k in _MIRRORED_LEG else v) for k, v in _R_LEG_LIMITS.items()}
+    return HOAP2.leg_limits(side)
 
 
 def arm_limits_deg(side: Literal["R", "L"]) -> dict[str, tuple[float, float]]:
@@ -291,72 +232,6 @@ _THIGH_BOX = Box((0.05, 0.055, 0.06), (0.008, 0.0, -0.05))
 _SHANK_BOX = Box((0.05, 0.055, 0.06), (0.008, 0.0, -0.05))
 _HIP_BOX = Box((0.043, 0.054, 0.03), (0.0, 0.0, 0.0))
 _FOOT_BOX = Box((0.07, 0.05, 0.016), (SOLE_CENTRE_AHEAD_M, 0.0, -0.019))
-_PLATE_BOX = Box(
-    (SOLE_SIZE_M[0], SOLE_SIZE_M[1], SOLE_PLATE_THICKNESS_M),
-    (SOLE_CENTRE_AHEAD_M, 0.0, -ANKLE_TO_SOLE_M + 2 * PAD_RADIUS_M + SOLE_PLATE_THICKNESS_M / 2),
-)
-_PAD = Sphere(PAD_RADIUS_M, (0.0, 0.0, PAD_RADIUS_M))
-
-
-def _leg_links(side: Literal["R", "L"]) -> list[LinkSpec]:
-    s = "r" if side == "R" else "l"
-    y = -HIP_Y_M if side == "R" else HIP_Y_M
-    lim = leg_limits_deg(side)
-    origins = [
-        (0.0, y, 0.0),
-        (0.0, 0.0, 0.0),
-        (0.0, 0.0, 0.0),
-        (0.0, 0.0, -THIGH_M),
-        (0.0, 0.0, -SHANK_M),
-        (0.0, 0.0, 0.0),
-    ]
-    coll: list[tuple[Shape, ...]] = [
-        (),
-        (_HIP_BOX,),
-        (_THIGH_BOX,),
-        (_SHANK_BOX,),
-        (),
-        (_FOOT_BOX, _PLATE_BOX),
-    ]
-    links = []
-    parent = "ROOT"
-    for i, (suffix, axis) in enumerate(zip(LEG_JOINT_SUFFIXES, LEG_AXES, strict=True)):
-        name = f"{side}LEG{i + 1}"
-        m, c, inertia = _LEG_DATA[name]
-        links.append(
-            LinkSpec(
-                name,
-                parent,
-                f"{s}leg_{suffix}",
-                "revolute",
-                axis,
-                origins[i],
-                m,
-                c,
-                inertia,
-                lim[suffix],
-                coll[i],
-            )
-        )
-        parent = name
-    ee = f"{side}LEGEE"
-    links.append(
-        LinkSpec(ee, parent, f"{s}leg_sole_fixed", "fixed", None, (0.0, 0.0, -ANKLE_TO_SOLE_M))
-    )
-    for sname, (dx, dy) in zip(SENSOR_NAMES, SENSOR_OFFSETS_M, strict=True):
-        links.append(
-            LinkSpec(
-                f"{side}LEG_FSR_{sname}",
-                ee,
-                f"{s}leg_fsr_{sname.lower()}_fixed",
-                "fixed",
-                None,
-                (SOLE_CENTRE_AHEAD_M + dx, dy, 0.0),
-                collision=(_PAD,),
-                source="model choice",
-            )
-        )
-    return links
 
 
 def _arm_links(side: Literal["R", "L"]) -> list[LinkSpec]:
@@ -415,7 +290,7 @@ def _arm_links(side: Literal["R", "L"]) -> list[LinkSpec]:
     return links
 
 
-def _build_links() -> tuple[LinkSpec, ...]:
+def _pelvis_and_upper_body() -> tuple[LinkSpec, tuple[LinkSpec, ...]]:
     root = LinkSpec(
         "ROOT",
         None,
@@ -475,25 +350,55 @@ def _build_links() -> tuple[LinkSpec, ...]:
         (Box((0.06, 0.07, 0.05), (0.0, 0.0, 0.02)),),
         source="V6; Webots range",
     )
-    return (
-        root,
-        *_leg_links("R"),
-        *_leg_links("L"),
-        torso,
-        *_arm_links("R"),
-        *_arm_links("L"),
-        head1,
-        head2,
+    return root, (torso, *_arm_links("R"), *_arm_links("L"), head1, head2)
+
+
+def _description() -> BipedDescription:
+    pelvis, upper = _pelvis_and_upper_body()
+    d = WALK_POSE_WEBOTS_DEG
+    return BipedDescription(
+        name="hoap2",
+        hip_y=HIP_Y_M,
+        thigh=THIGH_M,
+        shank=SHANK_M,
+        ankle_to_sole=ANKLE_TO_SOLE_M,
+        sole_size=SOLE_SIZE_M,
+        sole_centre_ahead=SOLE_CENTRE_AHEAD_M,
+        sole_plate_thickness=SOLE_PLATE_THICKNESS_M,
+        pad_radius=PAD_RADIUS_M,
+        pad_offsets=SENSOR_OFFSETS_M,
+        pad_names=SENSOR_NAMES,
+        leg_limits_deg=tuple(_R_LEG_LIMITS[k] for k in LEG_JOINT_SUFFIXES),
+        right_leg=tuple(MassProps(*_LEG_DATA[f"RLEG{i}"]) for i in range(1, 7)),
+        left_leg=tuple(MassProps(*_LEG_DATA[f"LLEG{i}"]) for i in range(1, 7)),
+        hip_box=_HIP_BOX,
+        thigh_box=_THIGH_BOX,
+        shank_box=_SHANK_BOX,
+        foot_box=_FOOT_BOX,
+        pelvis=pelvis,
+        upper_body=upper,
+        # the Webots walking crouch's arms (walk_pose): down, rolled outward, elbows bent
+        rest_angles_deg=(
+            ("rarm_shoulder_pitch", d["shoulder_pitch"]),
+            ("rarm_shoulder_roll", -d["shoulder_roll"]),
+            ("rarm_elbow", d["elbow"]),
+            ("larm_shoulder_pitch", d["shoulder_pitch"]),
+            ("larm_shoulder_roll", d["shoulder_roll"]),
+            ("larm_elbow", d["elbow"]),
+        ),
+        max_torque=MAX_TORQUE_NM,
+        max_velocity=MAX_VELOCITY_RAD_S,
     )
 
 
+#: HOAP-2 as a :class:`~zmpbench.robots.model.BipedDescription`: the figures above, the single
+#: source of the URDF builder and the kinematics.
+HOAP2: BipedDescription = _description()
 #: All links in URDF (and PyBullet index) order.
-LINKS: tuple[LinkSpec, ...] = _build_links()
+LINKS: tuple[LinkSpec, ...] = build_links(HOAP2)
 LINKS_BY_NAME: dict[str, LinkSpec] = {lk.name: lk for lk in LINKS}
 #: The 25 revolute joints in URDF order.
-JOINT_NAMES: tuple[str, ...] = tuple(
-    lk.joint for lk in LINKS if lk.joint_type == "revolute" and lk.joint
-)
+JOINT_NAMES: tuple[str, ...] = joint_names(LINKS)
 #: Total mass (kg) = sum of the link masses above (7.12004 kg).
 TOTAL_MASS_KG: float = float(sum(lk.mass for lk in LINKS))
 

@@ -1,0 +1,222 @@
+"""Leg forward kinematics, closed-form leg inverse kinematics and the model-side whole-body CoM of
+a biped described by a :class:`~zmpbench.robots.model.BipedDescription`.
+
+Frames (see ``docs/hoap2_model.md``): poses are 4x4 homogeneous transforms in metres. The leg
+chain from the pelvis (``ROOT``) is ``T(0, ±hip_y, 0) Rz(hip_yaw) Rx(hip_roll) Ry(hip_pitch)
+T(0, 0, -thigh) Ry(knee) T(0, 0, -shank) Ry(ankle_pitch) Rx(ankle_roll) T(0, 0, -ankle_to_sole)``;
+the end frame is the sole frame ``RLEGEE``/``LLEGEE``: on the sole surface (ground contact
+plane), directly under the ankle axes, axes parallel to the foot.
+
+Angles are radians, in the order hip yaw, hip roll, hip pitch, knee, ankle pitch, ankle roll. Leg
+IK never clips: a target that cannot be reached, or needs an angle outside the joint ranges,
+raises :class:`~zmpbench.robots.base.UnreachableError`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+
+from zmpbench.frames import rot_x, rot_y, rot_z
+from zmpbench.robots.base import Side, UnreachableError
+from zmpbench.robots.model import (
+    LEG_JOINT_SUFFIXES,
+    BipedDescription,
+    LinkSpec,
+    build_links,
+    joint_names,
+)
+
+#: Slack (rad) on joint-range checks, for round-off only.
+LIMIT_TOL_RAD = 1e-9
+#: Relative slack on the straight-knee reach, for round-off only.
+REACH_TOL = 1e-12
+
+_ROT = {"X": rot_x, "Y": rot_y, "Z": rot_z}
+_EYE3 = np.eye(3)
+
+
+def _close(a: np.ndarray, b: np.ndarray, atol: float, rtol: float) -> bool:
+    """``np.allclose(a, b, rtol, atol)`` for finite arrays (NaN: False), without its overhead."""
+    return bool(np.all(np.abs(a - b) <= atol + rtol * np.abs(b)))
+
+
+def normalize_side(side: str) -> Side:
+    """Map ``"R"``, ``"r"``, ``"right"`` -> ``"R"`` and the same for left; else raise ValueError."""
+    s = side.strip().lower()
+    if s in ("r", "right"):
+        return "R"
+    if s in ("l", "left"):
+        return "L"
+    raise ValueError(f"side must be 'R' or 'L' (or 'right'/'left'), got {side!r}")
+
+
+def decompose_zxy(r: np.ndarray) -> tuple[float, float, float]:
+    """Angles (a, b, c) rad with ``r = Rz(a) Rx(b) Ry(c)`` and ``b`` in [-pi/2, pi/2]."""
+    b = math.asin(max(-1.0, min(1.0, r[2, 1])))
+    a = math.atan2(-r[0, 1], r[1, 1])
+    c = math.atan2(-r[2, 0], r[2, 2])
+    return a, b, c
+
+
+def leg_joint_names_for(side: str) -> tuple[str, ...]:
+    """Model joint names of one leg, hip yaw first."""
+    p = "rleg" if normalize_side(side) == "R" else "lleg"
+    return tuple(f"{p}_{k}" for k in LEG_JOINT_SUFFIXES)
+
+
+class LegKinematics:
+    """The kinematics of one description (module docstring). Immutable after construction.
+
+    Attributes:
+        description: the :class:`BipedDescription`.
+        links: its link table (:func:`~zmpbench.robots.model.build_links`).
+        joint_names: its revolute joints in URDF order.
+        total_mass: sum of the link masses [kg].
+    """
+
+    def __init__(self, description: BipedDescription) -> None:
+        self.description = description
+        self.links: tuple[LinkSpec, ...] = build_links(description)
+        self.joint_names: tuple[str, ...] = joint_names(self.links)
+        self.total_mass: float = float(sum(lk.mass for lk in self.links))
+        self._thigh = description.thigh
+        self._shank = description.shank
+        self._ankle_to_sole = description.ankle_to_sole
+        self._hip_y = description.hip_y
+        self._limits_rad = {
+            side: {
+                k: tuple(math.radians(x) for x in v)
+                for k, v in description.leg_limits(side).items()
+            }
+            for side in ("R", "L")
+        }
+
+    def hip_position(self, side: str) -> np.ndarray:
+        """Hip joint centre (the meeting point of the three hip axes) in ROOT (m)."""
+        s = normalize_side(side)
+        return np.array([0.0, -self._hip_y if s == "R" else self._hip_y, 0.0])
+
+    def leg_fk(self, side: str, q: Sequence[float]) -> np.ndarray:
+        """Sole-frame pose (4x4, m) relative to ROOT for leg angles ``q`` (6 values, rad, hip yaw
+        first)."""
+        if len(q) != 6:
+            raise ValueError(f"leg_fk needs 6 angles, got {len(q)}")
+        q1, q2, q3, q4, q5, q6 = (float(a) for a in q)
+        r_hip = rot_z(q1) @ rot_x(q2) @ rot_y(q3)
+        r_knee = r_hip @ rot_y(q4)
+        r_foot = r_knee @ rot_y(q5) @ rot_x(q6)
+        down = np.array([0.0, 0.0, -1.0])
+        p = (
+            self.hip_position(side)
+            + r_hip @ (self._thigh * down)
+            + r_knee @ (self._shank * down)
+            + r_foot @ (self._ankle_to_sole * down)
+        )
+        t = np.eye(4)
+        t[:3, :3] = r_foot
+        t[:3, 3] = p
+        return t
+
+    def leg_ik(self, side: str, pose: np.ndarray) -> np.ndarray:
+        """Closed-form leg IK: the 6 angles (rad) that put the sole frame at ``pose`` (4x4, ROOT
+        frame).
+
+        The knee is taken bent forward (knee >= 0, the only branch its range allows). Raises
+        :class:`UnreachableError` if the ankle is farther from the hip than thigh + shank, if the
+        knee would leave its range, if any angle leaves its joint range, or (as a final guard) if
+        FK of the result does not reproduce the target to 1e-9.
+        """
+        s = normalize_side(side)
+        t = np.asarray(pose, dtype=float)
+        if t.shape != (4, 4):
+            raise ValueError(f"pose must be a 4x4 matrix, got shape {t.shape}")
+        r_foot = t[:3, :3]
+        if not _close(r_foot.T @ r_foot, _EYE3, 1e-9, 1e-5) or np.linalg.det(r_foot) < 0:
+            raise ValueError("pose rotation is not a proper rotation matrix")
+        ankle = t[:3, 3] + r_foot @ np.array([0.0, 0.0, self._ankle_to_sole])
+        # hip seen from the ankle, in foot axes
+        r = r_foot.T @ (self.hip_position(s) - ankle)
+        c = float(np.linalg.norm(r))
+        a_len, b_len = self._thigh, self._shank
+        reach = a_len + b_len
+        if c > reach * (1.0 + REACH_TOL):
+            raise UnreachableError(
+                s, t, "reach", f"hip-ankle distance {c:.6f} m > thigh+shank {reach:.6f} m"
+            )
+        cos_knee = (c * c - a_len * a_len - b_len * b_len) / (2.0 * a_len * b_len)
+        cos_knee = min(1.0, cos_knee)  # round-off within REACH_TOL only
+        if cos_knee < -1.0:
+            raise UnreachableError(s, t, "knee", "hip-ankle distance too short")
+        q4 = math.acos(cos_knee)
+        lim = self._limits_rad[s]
+        if q4 > lim["knee"][1] + LIMIT_TOL_RAD:
+            raise UnreachableError(
+                s,
+                t,
+                "knee",
+                f"needs knee {math.degrees(q4):.3f} deg > {math.degrees(lim['knee'][1]):.1f} deg",
+            )
+        # ankle: roll from the lateral component, pitch from the sagittal one
+        q6 = math.atan2(r[1], r[2])
+        if q6 > math.pi / 2:
+            q6 -= math.pi
+        elif q6 < -math.pi / 2:
+            q6 += math.pi
+        alpha = math.asin(max(-1.0, min(1.0, a_len * math.sin(math.pi - q4) / c))) if c > 0 else 0.0
+        q5 = -math.atan2(r[0], math.copysign(math.hypot(r[1], r[2]), r[2])) - alpha
+        r_hip = r_foot @ rot_x(q6).T @ rot_y(q4 + q5).T
+        q1, q2, q3 = decompose_zxy(r_hip)
+        q = np.array([q1, q2, q3, q4, q5, q6])
+        names = leg_joint_names_for(s)
+        for k, (name, suffix) in enumerate(zip(names, LEG_JOINT_SUFFIXES, strict=True)):
+            lo, hi = lim[suffix]
+            if not (lo - LIMIT_TOL_RAD <= q[k] <= hi + LIMIT_TOL_RAD):
+                raise UnreachableError(
+                    s,
+                    t,
+                    name,
+                    f"needs {math.degrees(q[k]):.3f} deg outside [{math.degrees(lo):.1f}, {math.degrees(hi):.1f}] deg",
+                )
+        check = self.leg_fk(s, q)
+        if not _close(check, t, 1e-9, 0.0):
+            raise UnreachableError(
+                s, t, "geometry", "no exact solution (FK of the IK result differs)"
+            )
+        return q
+
+    def link_poses(
+        self, q: Mapping[str, float] | None = None, base: np.ndarray | None = None
+    ) -> dict[str, np.ndarray]:
+        """World (or ROOT, if ``base`` is None) 4x4 frames of every link for joint angles ``q``
+        (rad). Missing joints are taken as zero (no PyBullet)."""
+        q = q or {}
+        out: dict[str, np.ndarray] = {}
+        for lk in self.links:
+            if lk.parent is None:
+                out[lk.name] = np.eye(4) if base is None else np.asarray(base, dtype=float).copy()
+                continue
+            t = np.eye(4)
+            t[:3, 3] = lk.origin
+            if lk.joint_type == "revolute":
+                assert lk.axis is not None and lk.joint is not None
+                t[:3, :3] = _ROT[lk.axis](float(q.get(lk.joint, 0.0)))
+            out[lk.name] = out[lk.parent] @ t
+        return out
+
+    def whole_body_com(
+        self, q: Mapping[str, float] | None = None, base: np.ndarray | None = None
+    ) -> np.ndarray:
+        """Mass-weighted whole-body CoM (m) in ROOT (or world, given the ROOT pose ``base``)."""
+        frames = self.link_poses(q, base)
+        total = 0.0
+        acc = np.zeros(3)
+        for lk in self.links:
+            if lk.mass <= 0.0:
+                continue
+            f = frames[lk.name]
+            acc += lk.mass * (f[:3, :3] @ np.asarray(lk.com) + f[:3, 3])
+            total += lk.mass
+        return acc / total
