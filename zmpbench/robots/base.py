@@ -150,6 +150,13 @@ class Robot(ABC):
         """The model's whole-body CoM (3,) for joint angles ``pose`` [rad], in the pelvis frame,
         or in the world if ``base`` (the pelvis pose, 4x4) is given."""
 
+    @abstractmethod
+    def link_poses(
+        self, pose: Mapping[str, float], base: np.ndarray | None = None
+    ) -> dict[str, np.ndarray]:
+        """Every URDF link frame's pose (4x4) for joint angles ``pose`` [rad], relative to the
+        pelvis, or in the world if ``base`` (the pelvis pose) is given."""
+
     @property
     @abstractmethod
     def reach(self) -> float:
@@ -159,6 +166,15 @@ class Robot(ABC):
     @abstractmethod
     def standing_pose(self) -> dict[str, float]:
         """The walking crouch every walk starts from: all joint angles [rad]."""
+
+    @abstractmethod
+    def crouch_pose(
+        self, knee_deg: float | None = None, pelvis_pitch_deg: float | None = None
+    ) -> dict[str, float]:
+        """The walking crouch with both knees at ``knee_deg`` [deg] and the pelvis pitched
+        ``pelvis_pitch_deg`` [deg] forward, the soles level (None: the robot's defaults, which
+        give :meth:`standing_pose`); raises :class:`~zmpbench.errors.ParameterError` outside the
+        robot's ranges."""
 
     @abstractmethod
     def walking_com_height(
