@@ -73,6 +73,20 @@ class UnknownGeneratorError(UnknownNameError):
     kind = "generator"
 
 
+class UnknownRobotError(UnknownNameError):
+    """No robot is registered under the requested name (:func:`zmpbench.robots.get_robot`)."""
+
+    kind = "robot"
+
+    def __init__(self, name: str, known: list[str]) -> None:
+        super().__init__(name, known)
+        if not self.known:  # the built-in robots come from the package's entry points
+            self.args = (
+                f"{self.args[0]}(none: is zmpbench installed, e.g. `pip install -e .`, with the "
+                "entry points of its pyproject.toml?)",
+            )
+
+
 class CapabilityError(ZmpBenchError, TypeError):
     """A generator was asked for something it cannot do (see ``PatternGenerator.capabilities``).
 

@@ -1,1 +1,111 @@
-"""Robot models used by zmpbench."""
+"""Robot models used by zmpbench, found by name.
+
+Everything outside a robot's own package reaches it through the :class:`Robot` interface
+(:mod:`zmpbench.robots.base`) and :func:`get_robot`. Robots are registered through the
+entry-point group ``zmpbench.robots`` (the built-in ``hoap2`` and ``long_leg`` too, so this
+module imports none of them) or :func:`register_robot` at run time. Robot instances are
+immutable, so :func:`get_robot` hands out one cached instance per name.
+
+Shared, robot-neutral code: :mod:`~zmpbench.robots.model` (a biped's description and link
+table), :mod:`~zmpbench.robots.kinematics` (leg FK/IK, whole-body CoM),
+:mod:`~zmpbench.robots.urdf` (the URDF builder), :mod:`~zmpbench.robots.biped` (the
+:class:`Robot` of a description) and :mod:`~zmpbench.robots.reach` (the footstep region).
+"""
+
+from __future__ import annotations
+
+import warnings
+from importlib.metadata import entry_points
+
+from zmpbench.errors import UnknownRobotError
+from zmpbench.robots.base import (
+    FootstepRegion,
+    KinematicsError,
+    Robot,
+    Side,
+    SoleGeometry,
+    UnreachableError,
+)
+
+__all__ = [
+    "ENTRY_POINT_GROUP",
+    "FootstepRegion",
+    "KinematicsError",
+    "Robot",
+    "Side",
+    "SoleGeometry",
+    "UnknownRobotError",
+    "UnreachableError",
+    "get_robot",
+    "list_robots",
+    "register_robot",
+    "robot_class",
+]
+
+ENTRY_POINT_GROUP = "zmpbench.robots"
+#: The robot :func:`get_robot` returns without a name.
+DEFAULT_ROBOT = "hoap2"
+
+_registry: dict[str, type[Robot]] = {}
+_instances: dict[str, Robot] = {}
+_entry_points_loaded = False
+
+
+def register_robot(cls: type[Robot]) -> type[Robot]:
+    """Register a robot class under ``cls.name`` (usable as a class decorator); replaces (and
+    forgets the cached instance of) a robot of the same name."""
+    if not (isinstance(cls, type) and issubclass(cls, Robot)):
+        raise TypeError(f"{cls!r} is not a Robot subclass")
+    if not cls.name:
+        raise ValueError(f"{cls.__name__} has no name")
+    _registry[cls.name] = cls
+    _instances.pop(cls.name, None)
+    return cls
+
+
+def _load_entry_points() -> None:
+    global _entry_points_loaded
+    if _entry_points_loaded:
+        return
+    _entry_points_loaded = True
+    for ep in entry_points(group=ENTRY_POINT_GROUP):
+        if ep.name in _registry:
+            continue
+        try:
+            cls = ep.load()
+        except Exception as exc:  # a broken plug-in must not hide the others
+            warnings.warn(f"robot plug-in {ep.name!r} failed to load: {exc}", stacklevel=2)
+            continue
+        if not (isinstance(cls, type) and issubclass(cls, Robot)):
+            warnings.warn(f"robot plug-in {ep.name!r} loads {cls!r}, not a Robot", stacklevel=2)
+            continue
+        if cls.name != ep.name:
+            warnings.warn(
+                f"robot plug-in {ep.name!r} loads {cls!r} whose name is {cls.name!r}; "
+                f"registered under {ep.name!r}",
+                stacklevel=2,
+            )
+        _registry[ep.name] = cls
+
+
+def list_robots() -> list[str]:
+    """Names of every registered robot, sorted."""
+    _load_entry_points()
+    return sorted(_registry)
+
+
+def robot_class(name: str) -> type[Robot]:
+    """The class registered under ``name``; :class:`UnknownRobotError` lists the known ones."""
+    _load_entry_points()
+    try:
+        return _registry[name]
+    except KeyError:
+        raise UnknownRobotError(name, sorted(_registry)) from None
+
+
+def get_robot(name: str = DEFAULT_ROBOT) -> Robot:
+    """The robot registered under ``name`` (one cached, immutable instance per name)."""
+    robot = _instances.get(name)
+    if robot is None:
+        robot = _instances[name] = robot_class(name)()
+    return robot
