@@ -5,7 +5,7 @@ Run ``python -m paper_repro.fig8 [--generator NAME] [--out DIR]``; writes ``fig8
 and ``.json``. Same walk as Fig. 9 (:func:`paper_repro.fig9.paper_walk`). The bounds at each
 instant are the extent of the planned support polygon along the axis: the support sole in single
 support, the hull of both soles in double support (sole 0.098 x 0.063 m). The ZMP is the
-force-sensor ZMP (four sensors per sole, :mod:`zmpbench.robots.hoap2.sensors`).
+force-sensor ZMP (four sensors per sole, read by the engine world, :mod:`zmpbench.sim.pybullet_world`).
 """
 
 from __future__ import annotations

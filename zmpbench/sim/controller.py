@@ -278,7 +278,7 @@ class IKFailure:
     Attributes:
         time: the time of the first unreachable target [s].
         side: ``"R"`` or ``"L"``.
-        message: the :class:`~zmpbench.robots.hoap2.kinematics.UnreachableError` text.
+        message: the :class:`~zmpbench.robots.UnreachableError` text.
     """
 
     time: float
