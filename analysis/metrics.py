@@ -12,14 +12,13 @@ an RMS is the root of the mean over samples, not a time integral.
 
 from __future__ import annotations
 
-import json
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
+from analysis.jsonio import cell
 from zmpbench.errors import ValidationError
 from zmpbench.lipm import derivatives_from_positions
 from zmpbench.reference import polygon_margin
@@ -213,19 +212,6 @@ def compute_time_per_sample(traj: Trajectory) -> float:
     return traj.compute_time / max(len(traj), 1)
 
 
-def _json_value(value: Any) -> Any:
-    if value is None or isinstance(value, (bool, int, str)):
-        return value
-    if isinstance(value, float):
-        return value if math.isfinite(value) else str(value)
-    if isinstance(value, np.generic):
-        return _json_value(value.item())
-    try:
-        return json.dumps(value, default=str)
-    except (TypeError, ValueError):
-        return str(value)
-
-
 def summary(traj: Trajectory, include_params: bool = True) -> dict[str, Any]:
     """Every metric of a trajectory as one flat, JSON-friendly dict (units in the key names).
 
@@ -272,5 +258,5 @@ def summary(traj: Trajectory, include_params: bool = True) -> dict[str, Any]:
     out["compute_time_per_sample_s"] = compute_time_per_sample(traj)
     if include_params:
         for key, value in dict(traj.params).items():
-            out[f"param.{key}"] = _json_value(value)
+            out[f"param.{key}"] = cell(value)
     return out

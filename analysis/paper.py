@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from analysis.jsonio import plain
 from analysis.metrics import max_abs, peak_speed, tracking_error
 from zmpbench.checks import in_range, positive
 from zmpbench.errors import ValidationError
@@ -188,7 +189,7 @@ def response(
     )
     params_out = {
         "generator": generator,
-        "generator_params": {k: _plain(v) for k, v in traj.params.items()},
+        "generator_params": {k: plain(v) for k, v in traj.params.items()},
         "dt_s": reference.dt,
         "com_height_m": model.com_height,
         "gravity_m_s2": model.gravity,
@@ -218,10 +219,6 @@ def response_metrics(r: ZmpResponse) -> dict[str, float]:
         "com_final_m": float(r.com[-1]),
         "com_final_offset_m": float(r.com[-1] - r.zmp_reference[-1]),
     }
-
-
-def _plain(value: Any) -> Any:
-    return value.item() if isinstance(value, np.generic) else value
 
 
 def fig2_response(

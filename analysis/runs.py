@@ -58,6 +58,7 @@ from typing import Any
 
 import numpy as np
 
+from analysis.jsonio import cell, plain
 from analysis.metrics import peak_speed, summary
 from zmpbench.checks import as_float, integer, non_negative, positive
 from zmpbench.errors import ParameterError, ZmpBenchError
@@ -534,14 +535,6 @@ def _outcome_model(spec: RunSpec, traj: Trajectory) -> dict[str, Any]:
     }
 
 
-def _clean(value: Any) -> Any:
-    if isinstance(value, np.generic):
-        value = value.item()
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
-
-
 def _run_model(spec: RunSpec) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     plan = build_plan(spec)
     reference = zmp_reference(plan, spec.plan.dt, spec.plan.shape)
@@ -637,9 +630,9 @@ def _finish(spec: RunSpec, row: dict[str, Any], params: Mapping[str, Any]) -> di
     row["plan_jerk_within_bound"] = None if bound is None else bool(pj <= bound)
     out = spec.identity()
     for k, v in dict(params).items():
-        out[f"param.{k}"] = v if v is None or isinstance(v, (bool, int, float, str)) else str(v)
+        out[f"param.{k}"] = cell(v)
     out.update(row)
-    return {k: _clean(v) for k, v in out.items()}
+    return {k: plain(v) for k, v in out.items()}
 
 
 def error_row(spec: RunSpec, exc: BaseException) -> dict[str, Any]:

@@ -24,7 +24,6 @@ from __future__ import annotations
 import io
 import itertools
 import json
-import math
 import os
 import signal
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
@@ -35,6 +34,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from analysis.jsonio import dumps, json_line, loads
 from analysis.runs import (
     PlanSettings,
     RunSpec,
@@ -365,14 +365,6 @@ def make_executor(kind: str = "process", workers: int | None = None, scheduler: 
 
 
 # -- the journal and the tables -------------------------------------------------------------------
-def _json_ready(value: Any) -> Any:
-    if isinstance(value, np.generic):
-        value = value.item()
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
-
-
 def read_journal(path: str | os.PathLike[str]) -> dict[str, dict[str, Any]]:
     """Rows of a journal by key (the last row wins); a torn last line is dropped."""
     rows: dict[str, dict[str, Any]] = {}
@@ -383,7 +375,7 @@ def read_journal(path: str | os.PathLike[str]) -> dict[str, dict[str, Any]]:
         if not line.strip():
             continue
         try:
-            row = json.loads(line)
+            row = loads(line)
         except json.JSONDecodeError:
             continue  # only a torn last line can be invalid: each line is one write
         if isinstance(row, dict) and "key" in row:
@@ -413,8 +405,7 @@ class Journal:
                 os.fsync(fh.fileno())
 
     def append(self, row: Mapping[str, Any]) -> None:
-        line = json.dumps({k: _json_ready(v) for k, v in row.items()}, allow_nan=False) + "\n"
-        data = line.encode("utf-8")
+        data = json_line(row)
         written = os.write(self._fd, data)
         if written != len(data):  # pragma: no cover - a full disk
             raise OSError(f"short write to {self.path}: {written} of {len(data)} bytes")
@@ -605,7 +596,7 @@ def run_sweep(
 
 def _json_roundtrip(row: Mapping[str, Any]) -> dict[str, Any]:
     """The row as the journal stores it, so fresh and resumed rows are the same values."""
-    return json.loads(json.dumps({k: _json_ready(v) for k, v in row.items()}, allow_nan=False))
+    return loads(dumps(row))
 
 
 def _stderr_tty() -> bool:

@@ -13,7 +13,6 @@ only the wall times do. About 25 s of wall time per walk on one core.
 from __future__ import annotations
 
 import argparse
-import json
 import time
 import warnings
 from collections.abc import Sequence
@@ -99,10 +98,11 @@ def to_markdown(rows: Sequence[dict[str, Any]]) -> str:
 
 def write(doc: dict[str, Any], out: Path) -> None:
     """Write ``terrain_runs.json`` and ``terrain_runs.md`` into ``out`` (atomically)."""
+    from analysis.jsonio import write_json
     from analysis.tables import atomic_write_text
 
     out.mkdir(parents=True, exist_ok=True)
-    atomic_write_text(out / "terrain_runs.json", json.dumps(doc, indent=1) + "\n")
+    write_json(out / "terrain_runs.json", doc)
     rows = doc["runs"]
     md = (
         "# Terrain runs (`python -m analysis.terrain_runs`)\n\n"

@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from analysis.jsonio import plain
 from analysis.metrics import support_margins, tracking_error
 from zmpbench.reference import SINGLE_SUPPORT
 from zmpbench.sim.signals import JerkFilter
@@ -192,13 +193,4 @@ def walk_summary(
         "zmp_inside_in_single_support": bool(inside == 1.0),
         "jerk_within_bound": bool(np.all(jmax <= jerk_bound)),
     }
-    return {k: _clean(v) for k, v in out.items()}
-
-
-def _clean(v: Any) -> Any:
-    """A JSON-safe scalar: NaN and inf become None, numpy scalars Python ones."""
-    if isinstance(v, float) and not math.isfinite(v):
-        return None
-    if isinstance(v, np.generic):
-        return _clean(v.item())
-    return v
+    return {k: plain(v) for k, v in out.items()}

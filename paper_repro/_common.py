@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import argparse
 import io
-import json
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -23,8 +22,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
+from analysis.jsonio import write_json  # noqa: E402
 from analysis.paper import ZmpResponse  # noqa: E402
-from analysis.tables import atomic_write_bytes, atomic_write_text  # noqa: E402
+from analysis.tables import atomic_write_bytes  # noqa: E402
 
 DEFAULT_OUT = Path("figures")
 
@@ -66,8 +66,7 @@ def save_figure(fig: Figure, data: Mapping[str, Any], out: Path, name: str) -> l
             fig.savefig(buf, format=ext, metadata=meta, bbox_inches="tight")
         paths.append(atomic_write_bytes(out / f"{name}.{ext}", buf.getvalue()))
     plt.close(fig)
-    text = json.dumps(data, indent=1, allow_nan=False) + "\n"
-    paths.append(atomic_write_text(out / f"{name}.json", text))
+    paths.append(write_json(out / f"{name}.json", data))
     for path in paths:
         print(path)
     return paths

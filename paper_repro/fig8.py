@@ -87,9 +87,8 @@ def main(argv: Sequence[str] | None = None) -> list[Path]:
     data["series"] = {
         "decimation": f"every {JSON_EVERY} physics steps",
         "time_s": np.round(t[k], 6).tolist(),
-        "zmp_measured_m": [
-            [None if not np.isfinite(v) else round(float(v), 6) for v in row] for row in res.zmp[k]
-        ],
+        # a sample without contact is NaN: null in the JSON (analysis.jsonio)
+        "zmp_measured_m": [[round(float(v), 6) for v in row] for row in res.zmp[k]],
         "zmp_reference_m": np.round(ref[k], 6).tolist(),
         "bounds_x_m": np.round(bounds[k, 0], 6).tolist(),
         "bounds_y_m": np.round(bounds[k, 1], 6).tolist(),

@@ -118,7 +118,7 @@ def main(argv: Sequence[str] | None = None) -> list[Path]:
         "decimation": f"every {JSON_EVERY} physics steps",
         "time_s": np.round(t[k], 6).tolist(),
         "com_x_m": np.round(res.com[k, 0], 7).tolist(),
-        "jerk_x_m_s3": [None if not np.isfinite(v) else round(float(v), 4) for v in jerk[k, 0]],
+        "jerk_x_m_s3": [round(float(v), 4) for v in jerk[k, 0]],  # NaN: null in the JSON
         "planned_time_s": np.round(traj.times, 6).tolist(),
         "planned_com_x_m": np.round(traj.com[:, 0], 7).tolist(),
         "planned_jerk_x_m_s3": np.round(traj.com_jerk[:, 0], 4).tolist(),

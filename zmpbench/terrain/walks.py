@@ -81,7 +81,8 @@ def projected_inside_fraction(result: WalkResult) -> float:
 
 def terrain_summary(result: WalkResult, controller_info: bool = True) -> dict[str, Any]:
     """fig8/fig9 JSON keys plus the terrain's (module docstring)."""
-    from analysis.walk_metrics import _clean, walk_summary
+    from analysis.jsonio import plain
+    from analysis.walk_metrics import walk_summary
 
     s = walk_summary(result)
     terrain = result.terrain
@@ -92,8 +93,8 @@ def terrain_summary(result: WalkResult, controller_info: bool = True) -> dict[st
         mag = np.linalg.norm(ve, axis=1)
         s["zmp_vertical_error_max_m"] = float(mag.max())
         s["zmp_vertical_error_rms_m"] = float(np.sqrt(np.mean(mag**2)))
-    s["zmp_inside_fraction_projected"] = _clean(projected_inside_fraction(result))
+    s["zmp_inside_fraction_projected"] = plain(projected_inside_fraction(result))
     s["footsteps_xz_m"] = [
         [round(f.position[0], 4), round(f.position[2], 4)] for f in result.plan.footsteps
     ]
-    return {k: _clean(v) for k, v in s.items()}
+    return {k: plain(v) for k, v in s.items()}
