@@ -467,7 +467,12 @@ def table_columns(rows: Sequence[Mapping[str, Any]]) -> list[str]:
             seen.setdefault(k, None)
     cols = list(seen)
     head = ["key", "generator", "terrain", "mode", "seed", "shape"]
-    prefixed = [c for c in cols if c.split(".", 1)[0] in ("plan", "sim", "terrain", "param")]
+    # ``terrain`` is an identity column and the prefix of ``terrain.<name>``: it goes once, first
+    prefixed = [
+        c
+        for c in cols
+        if c not in head and c.split(".", 1)[0] in ("plan", "sim", "terrain", "param")
+    ]
     rest = [c for c in cols if c not in head and c not in prefixed]
     return [c for c in head if c in seen] + prefixed + rest
 

@@ -70,6 +70,9 @@ def _check(rows: Sequence[Mapping[str, Any]], columns: Sequence[str] | None) -> 
     cols = list(columns) if columns is not None else columns_of(rows)
     if not cols:
         raise ValidationError("columns", cols, "at least one column")
+    twice = sorted({c for c in cols if cols.count(c) > 1})
+    if twice:
+        raise ValidationError("columns", twice, "each column once")
     return cols
 
 

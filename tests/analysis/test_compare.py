@@ -224,3 +224,9 @@ def test_benchmark_refuses_to_time_an_insane_trajectory(lag_generator):
     )
     assert row["status"].startswith("INSANE: model ZMP") and "outside its polygon" in row["status"]
     assert "per_sample_us" not in row
+
+
+def test_a_table_refuses_a_column_given_twice():
+    """A duplicated column is a typed error naming it, not a CSV with two equal headers."""
+    with pytest.raises(ValidationError, match=r"\['terrain'\].*each column once"):
+        to_markdown([{"terrain": "flat"}], ["terrain", "terrain"])

@@ -170,3 +170,21 @@ def test_journal_lines_are_whole_json(tmp_path):
     with Journal(tmp_path / "j.jsonl") as j:
         j.append({"key": "a", "x": float("nan"), "y": 1.5})
     assert json.loads((tmp_path / "j.jsonl").read_text()) == {"key": "a", "x": None, "y": 1.5}
+
+
+def test_every_column_appears_once_in_the_tables(tmp_path):
+    """``terrain`` is an identity column and the prefix of ``terrain.<name>``: once in the CSV,
+    whether the runs have terrain parameters or not (a compare on every terrain, a sweep)."""
+    from analysis.sweep import table_columns, write_tables
+
+    rows = [
+        {"key": "a", "generator": "g", "terrain": "flat", "mode": "model", "shape": "linear"},
+        {"key": "b", "generator": "g", "terrain": "rough", "terrain.seed": 1, "plan.dt": 0.05},
+    ]
+    cols = table_columns(rows)
+    assert len(cols) == len(set(cols)) and cols[:4] == ["key", "generator", "terrain", "mode"]
+    write_tables(rows, tmp_path)
+    with open(tmp_path / CSV, newline="") as fh:
+        header = next(csv.reader(fh))
+    assert len(header) == len(set(header)) and header.count("terrain") == 1
+    assert [r["terrain.seed"] for r in read_table(tmp_path)] == [None, 1]
