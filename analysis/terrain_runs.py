@@ -2,9 +2,9 @@
 
 ``python -m analysis.terrain_runs [--generators A B] [--workers 2] [--out figures]`` walks each
 registered generator (default: ``convolution_sum``, ``preview_control``, ``linear_mpc``) across
-each terrain of :data:`RUNS` with :func:`zmpbench.terrain.walks.terrain_walk` (the planner's
+each terrain of :data:`RUNS` with :func:`analysis.terrain_walks.terrain_walk` (the planner's
 footsteps, the paper's timing, 50 ms generator period, 1 kHz physics) and writes
-``terrain_runs.json`` (one :func:`~zmpbench.terrain.walks.terrain_summary` per walk, plus the
+``terrain_runs.json`` (one :func:`~analysis.terrain_walks.terrain_summary` per walk, plus the
 machine) and ``terrain_runs.md`` (the table of ``docs/terrain.md``). Runs are independent and go to
 a process pool; the numbers do not depend on the number of workers (each walk is deterministic),
 only the wall times do. About 25 s of wall time per walk on one core.
@@ -47,8 +47,8 @@ ROUGH_GENERATORS = ("convolution_sum",)
 def run_one(label: str, terrain: str, params: dict[str, Any], generator: str) -> dict[str, Any]:
     """One walk: its :func:`terrain_summary` plus ``label`` and the wall time [s]."""
     warnings.filterwarnings("ignore")
+    from analysis.terrain_walks import terrain_summary, terrain_walk
     from zmpbench.terrain import get_terrain
-    from zmpbench.terrain.walks import terrain_summary, terrain_walk
 
     t0 = time.perf_counter()
     res = terrain_walk(get_terrain(terrain, **params), generator)

@@ -2,11 +2,11 @@
 downstairs (15 mm / 100 mm).
 
 Run ``python -m paper_repro.fig10 [--generator NAME] [--out DIR]``; writes ``fig10.png``, ``.svg``
-and ``.json``. Each walk is :func:`zmpbench.terrain.walks.terrain_walk` on the named terrain (one
+and ``.json``. Each walk is :func:`analysis.terrain_walks.terrain_walk` on the named terrain (one
 footstep per tread, the paper's 1.5 s steps, DSPs from the 20 m/s^3 bound, 50 ms generator period)
 and is rendered headless with PyBullet's software renderer (``ER_TINY_RENDERER``) at evenly spread
 mid-swing instants, seen from the robot's right. The JSON holds one summary per walk
-(:func:`zmpbench.terrain.walks.terrain_summary`: the fig8/fig9 keys plus ``terrain`` and
+(:func:`analysis.terrain_walks.terrain_summary`: the fig8/fig9 keys plus ``terrain`` and
 ``terrain_params``) and the snapshot times. If a walk stops early (a fall or an unreachable IK
 target) its last snapshot is the last instant simulated and the panel title says why.
 """
@@ -21,13 +21,13 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pybullet as p
 
+from analysis.terrain_walks import terrain_summary
 from paper_repro._common import RC, save_figure
 from paper_repro.fig9 import parse_args
 from zmpbench.sim import simulate_walk
 from zmpbench.sim.walk import PAPER_GENERATOR_DT_S
 from zmpbench.terrain import Terrain, get_terrain
 from zmpbench.terrain.footsteps import terrain_plan
-from zmpbench.terrain.walks import terrain_summary
 
 NAME = "fig10"
 #: Rendered image size [px] and the number of snapshots per walk.

@@ -3,7 +3,7 @@
 
 Run ``python -m paper_repro.fig11 [--generator NAME] [--out DIR]``; writes ``fig11.png``, ``.svg``
 and ``.json``. The terrain is ``slope_transition`` (flat, then 0.3 m at each angle, then a flat
-plateau), walked with the paper's timing (:func:`zmpbench.terrain.walks.terrain_walk`) and rendered
+plateau), walked with the paper's timing (:func:`analysis.terrain_walks.terrain_walk`) and rendered
 headless like Fig. 10 (:func:`paper_repro.fig10.snapshot_walk`). The JSON is the walk's summary
 (the fig8/fig9 keys plus ``terrain`` and ``terrain_params``) and the snapshot times.
 """

@@ -11,8 +11,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from analysis.terrain_walks import terrain_summary, terrain_walk
 from zmpbench.terrain import get_terrain
-from zmpbench.terrain.walks import terrain_summary, terrain_walk
 
 pytestmark = pytest.mark.slow
 

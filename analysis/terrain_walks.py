@@ -1,5 +1,6 @@
 """Walking across a terrain: plan, simulate, summarise (used by Figs. 10-11, the docs' table and
-the slow tests).
+the slow tests). It lives in ``analysis`` (it was ``zmpbench.terrain.walks``) because the summary
+is analysis: the core package imports nothing from ``analysis``.
 
 :func:`terrain_walk` plans footsteps on the terrain (:func:`~zmpbench.terrain.footsteps.terrain_plan`,
 the paper's timing) and runs :func:`zmpbench.sim.simulate_walk` on it; :func:`terrain_summary` gives
@@ -22,6 +23,8 @@ from typing import Any
 
 import numpy as np
 
+from analysis.jsonio import plain
+from analysis.walk_metrics import reference_rows, single_support, walk_summary
 from zmpbench.plan import Footstep
 from zmpbench.sim import WalkResult, simulate_walk
 from zmpbench.terrain.base import Terrain
@@ -51,7 +54,6 @@ def terrain_walk(
 def projected_inside_fraction(result: WalkResult) -> float:
     """Share of single-support samples with the sensor ZMP inside the support sole's horizontal
     footprint (the tilted sole's corners projected on the ground), in [0, 1]; NaN if none."""
-    from analysis.walk_metrics import reference_rows, single_support
     from zmpbench.frames import foot_frame
 
     ss = single_support(result)
@@ -81,9 +83,6 @@ def projected_inside_fraction(result: WalkResult) -> float:
 
 def terrain_summary(result: WalkResult, controller_info: bool = True) -> dict[str, Any]:
     """fig8/fig9 JSON keys plus the terrain's (module docstring)."""
-    from analysis.jsonio import plain
-    from analysis.walk_metrics import walk_summary
-
     s = walk_summary(result)
     terrain = result.terrain
     s["terrain"] = terrain.name if terrain is not None else "flat"
