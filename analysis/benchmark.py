@@ -119,10 +119,10 @@ def sanity_problems(traj, full: bool) -> list[str]:
         return ["non-finite samples"]
     s = summary(traj, include_params=False)
     out = []
-    if s["support_margin_min_m"] < -SANE_TOL:
-        out.append(f"model ZMP {-s['support_margin_min_m']:.3g} m outside its polygon")
-    if full and s["com_final_offset_m"] > SANE_TOL:
-        out.append(f"CoM ends {s['com_final_offset_m']:.3g} m from the final support point")
+    if s["plan_support_margin_min_m"] < -SANE_TOL:
+        out.append(f"model ZMP {-s['plan_support_margin_min_m']:.3g} m outside its polygon")
+    if full and s["plan_com_final_offset_m"] > SANE_TOL:
+        out.append(f"CoM ends {s['plan_com_final_offset_m']:.3g} m from the final support point")
     return out
 
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+from analysis.metric_defs import names
 from analysis.metrics import summary
 from zmpbench.errors import ParameterError
 from zmpbench.lipm import LIPM
@@ -17,19 +18,9 @@ from zmpbench.reference import ZmpReference, zmp_reference
 from zmpbench.registry import get_generator, list_generators
 from zmpbench.trajectory import Trajectory
 
-#: The columns a comparison table shows by default (every :func:`summary` key is in the rows).
-TABLE_COLUMNS: tuple[str, ...] = (
-    "generator",
-    "online",
-    "zmp_error_rms_norm_m",
-    "zmp_error_max_norm_m",
-    "jerk_max_abs_x_m_s3",
-    "jerk_max_abs_y_m_s3",
-    "support_margin_min_m",
-    "support_inside_share",
-    "com_speed_peak_m_s",
-    "compute_time_per_sample_s",
-)
+#: The columns a comparison table shows by default: the metrics of the registry's ``"compare"``
+#: view (every :func:`summary` key is in the rows).
+TABLE_COLUMNS: tuple[str, ...] = ("generator", "online", *names(view="compare"))
 
 
 def _names_and_params(

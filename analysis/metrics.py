@@ -1,9 +1,10 @@
 """Metrics of a walking pattern: ZMP tracking, jerk, support margin, CoM speed, compute time.
 
 Every metric takes plain arrays (per-sample rows, columns x and y), so the same functions judge a
-generator's model-only :class:`~zmpbench.trajectory.Trajectory` and, later, signals measured in
-simulation (sensor ZMP, estimated CoM). :func:`summary` applies them all to a trajectory and returns
-one flat, JSON-friendly dict whose keys carry their units (``_m``, ``_m_s``, ``_m_s2``, ``_m_s3``,
+generator's model-only :class:`~zmpbench.trajectory.Trajectory` and signals measured in
+simulation (sensor ZMP, estimated CoM). The metrics built from them are defined once, in
+:mod:`analysis.metric_defs`; :func:`summary` applies the model ones to a trajectory and returns one
+flat, JSON-friendly dict whose keys carry their units (``_m``, ``_m_s``, ``_m_s2``, ``_m_s3``,
 ``_s``; ``_share`` is a fraction in [0, 1]).
 
 Samples are taken as equally weighted (uniform sampling, as every reference in zmpbench is):
@@ -18,7 +19,6 @@ from typing import Any
 
 import numpy as np
 
-from analysis.jsonio import cell
 from zmpbench.errors import ValidationError
 from zmpbench.lipm import derivatives_from_positions
 from zmpbench.reference import polygon_margin
@@ -213,50 +213,8 @@ def compute_time_per_sample(traj: Trajectory) -> float:
 
 
 def summary(traj: Trajectory, include_params: bool = True) -> dict[str, Any]:
-    """Every metric of a trajectory as one flat, JSON-friendly dict (units in the key names).
+    """Every metric of a trajectory as one flat, JSON-friendly dict (units in the key names):
+    :func:`analysis.metric_defs.model_summary`, built from the metric registry."""
+    from analysis.metric_defs import model_summary
 
-    Keys: ``generator``, ``online``, ``n_samples``, ``dt_s``, ``duration_s``;
-    ``zmp_error_{rms,max}_{x,y,norm}_m`` (model ZMP against the reference, :func:`tracking_error`);
-    ``jerk_max_abs_{x,y}_m_s3``; ``acc_max_abs_{x,y}_m_s2``; ``com_speed_peak_m_s``
-    (:func:`peak_speed`) and ``com_speed_max_abs_{x,y}_m_s``; ``support_margin_min_m`` (smallest
-    :func:`support_margins`, negative = the model ZMP leaves its polygon) and
-    ``support_inside_share``; ``com_final_offset_m`` (distance of the last CoM sample to the last
-    reference ZMP sample); ``setup_time_s``, ``compute_time_s``, ``compute_time_per_sample_s``;
-    with ``include_params`` one ``param.<name>`` per generator parameter (non-scalars as JSON text).
-    """
-    ref = traj.reference
-    err = tracking_error(traj.zmp, ref.zmp)
-    jerk = max_abs_jerk(traj.com_jerk)
-    acc = max_abs(traj.com_acceleration, "com_acceleration")
-    vel = max_abs(traj.com_velocity, "com_velocity")
-    margins = support_margins(traj.zmp, ref.polygons, ref.support_index)
-    out: dict[str, Any] = {
-        "generator": traj.generator,
-        "online": bool(traj.online),
-        "n_samples": len(traj),
-        "dt_s": float(traj.dt),
-        "duration_s": float(traj.times[-1] - traj.times[0]),
-    }
-    for i, axis in enumerate(AXES):
-        out[f"zmp_error_rms_{axis}_m"] = float(err.rms[i])
-    out["zmp_error_rms_norm_m"] = err.rms_norm
-    for i, axis in enumerate(AXES):
-        out[f"zmp_error_max_{axis}_m"] = float(err.max[i])
-    out["zmp_error_max_norm_m"] = err.max_norm
-    for i, axis in enumerate(AXES):
-        out[f"jerk_max_abs_{axis}_m_s3"] = float(jerk[i])
-    for i, axis in enumerate(AXES):
-        out[f"acc_max_abs_{axis}_m_s2"] = float(acc[i])
-    out["com_speed_peak_m_s"] = peak_speed(traj.com_velocity)
-    for i, axis in enumerate(AXES):
-        out[f"com_speed_max_abs_{axis}_m_s"] = float(vel[i])
-    out["support_margin_min_m"] = float(np.min(margins))
-    out["support_inside_share"] = share_inside(margins)
-    out["com_final_offset_m"] = float(np.linalg.norm(traj.com[-1] - ref.zmp[-1]))
-    out["setup_time_s"] = float(traj.setup_time)
-    out["compute_time_s"] = float(traj.compute_time)
-    out["compute_time_per_sample_s"] = compute_time_per_sample(traj)
-    if include_params:
-        for key, value in dict(traj.params).items():
-            out[f"param.{key}"] = cell(value)
-    return out
+    return model_summary(traj, include_params)

@@ -25,6 +25,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from analysis.metric_defs import METRICS as METRIC_DEFS  # noqa: E402
+from analysis.metric_defs import names, select  # noqa: E402
 from analysis.tables import atomic_write_bytes  # noqa: E402
 
 RC = {
@@ -37,17 +39,16 @@ RC = {
     "legend.fontsize": 7,
     "legend.frameon": False,
 }
-#: Metrics drawn by :func:`metric_panels`: column -> panel title.
-METRICS: dict[str, str] = {
-    "plan_jerk_max_abs_m_s3": "planned max |jerk| [m/s$^3$]",
-    "meas_jerk_max_abs_m_s3": "measured max |jerk| [m/s$^3$]",
-    "plan_zmp_error_rms_norm_m": "plan ZMP error RMS [m]",
-    "meas_zmp_error_rms_x_m": "measured ZMP error RMS x [m]",
-    "plan_support_margin_min_m": "plan ZMP margin min [m]",
-    "meas_zmp_margin_min_ss_m": "measured ZMP margin min, SS [m]",
-    "plan_com_speed_peak_m_s": "planned peak CoM speed [m/s]",
-    "compute_time_per_sample_s": "compute time / sample [s]",
-}
+
+
+def panel_title(name: str) -> str:
+    """A metric's panel title: its registered header, exponents typeset (``m/s$^3$``)."""
+    return METRIC_DEFS[name].header.replace("^2", "$^2$").replace("^3", "$^3$")
+
+
+#: Metrics drawn by :func:`metric_panels`: column -> panel title (the registry's ``"panels"``
+#: view, :mod:`analysis.metric_defs`).
+METRICS: dict[str, str] = {n: panel_title(n) for n in names(view="panels")}
 
 
 def _save(fig: Any, path: Path) -> Path:
@@ -113,14 +114,20 @@ def terrain_overlays(
 def metric_panels(
     rows: Sequence[Mapping[str, Any]],
     out: str | os.PathLike[str],
-    metrics: Mapping[str, str] | None = None,
+    metrics: Mapping[str, str] | Sequence[str] | None = None,
 ) -> Path | None:
     """One panel per metric: bars per generator, grouped by terrain (and shape when several).
 
-    Several runs in a group (a sweep) are drawn as their median, with the range as an error bar.
-    Metrics no row has are left out. Writes ``out/metrics.png``; None if nothing to draw.
+    ``metrics``: column -> title, or registered names (titled by :func:`panel_title`; old names
+    read as :func:`analysis.metric_defs.select` does); default :data:`METRICS`. Several runs in a
+    group (a sweep) are drawn as their median, with the range as an error bar. Metrics no row has
+    are left out. Writes ``out/metrics.png``; None if nothing to draw.
     """
-    metrics = dict(metrics or METRICS)
+    if metrics is None:
+        metrics = dict(METRICS)
+    elif not isinstance(metrics, Mapping):
+        metrics = {n: panel_title(n) for n in select(metrics)}
+    metrics = dict(metrics)
     ok = [r for r in rows if r.get("status") != "error"]
     metrics = {m: t for m, t in metrics.items() if any(r.get(m) is not None for r in ok)}
     if not ok or not metrics:

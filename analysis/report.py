@@ -2,8 +2,9 @@
 
 :func:`report_markdown` reads nothing but the rows (:func:`analysis.runs.execute`), so every number
 in the report is a number of the table, itself the output of the metrics functions
-(:func:`analysis.metrics.summary`, :func:`analysis.walk_metrics.walk_summary`), formatted with
-:func:`analysis.tables.format_value` (4 significant figures).
+(:func:`analysis.metrics.summary`, :func:`analysis.walk_metrics.walk_summary`); its columns,
+headers and formats come from the metric registry (:mod:`analysis.metric_defs`, each metric's
+:meth:`~analysis.metric_defs.Metric.format`, 4 significant figures).
 
 The claims of the seed paper become rows:
 
@@ -29,32 +30,20 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
+from analysis.metric_defs import METRICS, names, select
 from analysis.tables import atomic_write_text, format_value, to_markdown
 
-#: The report's main table: column -> header (units in brackets).
-MAIN_COLUMNS: dict[str, str] = {
+#: The columns of the report's main table before the metrics: column -> header.
+_LEAD: dict[str, str] = {
     "generator": "generator",
     "terrain": "terrain",
     "shape": "shape",
     "outcome": "outcome",
     "steps": "steps",
-    "plan_zmp_error_rms_norm_m": "plan ZMP err RMS [m]",
-    "plan_zmp_error_max_norm_m": "plan ZMP err max [m]",
-    "meas_zmp_error_rms_x_m": "meas ZMP err RMS x [m]",
-    "meas_zmp_error_rms_y_m": "meas ZMP err RMS y [m]",
-    "meas_zmp_error_max_x_m": "meas ZMP err max x [m]",
-    "meas_zmp_error_max_y_m": "meas ZMP err max y [m]",
-    "plan_support_margin_min_m": "plan ZMP margin min [m]",
-    "meas_zmp_margin_min_ss_m": "meas ZMP margin min SS [m]",
-    "plan_jerk_max_abs_m_s3": "plan max abs jerk [m/s^3]",
-    "meas_jerk_max_abs_m_s3": "meas max abs jerk [m/s^3]",
-    "plan_com_speed_peak_m_s": "plan peak CoM speed [m/s]",
-    "meas_com_speed_peak_m_s": "meas peak CoM speed [m/s]",
-    "compute_time_per_sample_s": "compute / sample [s]",
-    "real_time_factor": "real-time factor",
 }
-#: Columns shown only when some row has a value (the measured ones, in sim mode).
-_OPTIONAL = {c for c in MAIN_COLUMNS if c.startswith("meas_")} | {"real_time_factor"}
+#: The report's main table: column -> header (units in brackets); the metrics are the registry's
+#: ``"report"`` view (:mod:`analysis.metric_defs`), headers from their label and unit.
+MAIN_COLUMNS: dict[str, str] = {**_LEAD, **{n: METRICS[n].header for n in names(view="report")}}
 _ID_SKIP = {"key", "generator", "terrain", "shape", "mode"}
 DIGITS = 4
 
@@ -104,20 +93,31 @@ def varying_columns(rows: Sequence[Mapping[str, Any]]) -> list[str]:
     return out
 
 
-def main_table(rows: Sequence[Mapping[str, Any]]) -> str:
-    """The per-run Markdown table (the report's first table)."""
+def main_table(rows: Sequence[Mapping[str, Any]], metrics: Sequence[str] | None = None) -> str:
+    """The per-run Markdown table (the report's first table).
+
+    ``metrics``: the metric columns (registered names, see :func:`analysis.metric_defs.select`;
+    default the registry's ``"report"`` view). A measured (``"walk"``) metric no row has is left
+    out (model-mode runs).
+    """
+    chosen = names(view="report") if metrics is None else select(metrics)
     extra = varying_columns(rows)
-    cols = ["generator", "terrain", "shape", *extra]
-    cols += [c for c in MAIN_COLUMNS if c not in ("generator", "terrain", "shape")]
-    cols = [c for c in cols if c not in _OPTIONAL or any(r.get(c) is not None for r in rows)]
+    cols = ["generator", "terrain", "shape", *extra, "outcome", "steps"]
+    cols += [
+        c
+        for c in chosen
+        if c not in cols
+        and (METRICS[c].source != "walk" or any(r.get(c) is not None for r in rows))
+    ]
     view = []
     for row in rows:
         v = dict(row)
         v["outcome"] = outcome(row)
         v["steps"] = _steps(row)
         view.append(v)
-    headers = {c: MAIN_COLUMNS.get(c, c) for c in cols}
-    return to_markdown(view, cols, DIGITS, headers)
+    headers = {c: METRICS[c].header if c in METRICS else _LEAD.get(c, c) for c in cols}
+    formats = {c: METRICS[c].format for c in cols if c in METRICS}
+    return to_markdown(view, cols, DIGITS, headers, formats)
 
 
 # -- claims ---------------------------------------------------------------------------------------
@@ -333,8 +333,10 @@ def report_markdown(
     command: str | None = None,
     executor: str | None = None,
     figures: Sequence[str] = (),
+    metrics: Sequence[str] | None = None,
 ) -> str:
-    """The report as Markdown text (see the module docstring)."""
+    """The report as Markdown text (see the module docstring); ``metrics``: the main table's
+    metric columns (:func:`main_table`)."""
     rows = list(rows)
     modes = sorted({str(r.get("mode")) for r in rows})
     parts = [f"# {title}\n"]
@@ -356,7 +358,7 @@ def report_markdown(
         "compute time per generator sample, set-up excluded.\n"
     )
     parts.append("## Runs\n")
-    parts.append(main_table(rows))
+    parts.append(main_table(rows, metrics))
     errors = [r for r in rows if r.get("status") == "error"]
     parts.append("## The paper's claims\n")
     parts.append(to_markdown(claims(rows), ["claim", "scope", "holds", "evidence"]))

@@ -15,21 +15,16 @@ column names carry their units). Columns:
   as used, defaults included);
 * outcome: ``status`` (``"walked"``, ``"fell"``, ``"stopped"`` -- the plan became unreachable for
   the IK --, ``"planned"`` in model mode, ``"error"`` when the run raised a zmpbench error, whose
-  text is in ``error``), ``fell``, ``time_of_fall_s``, ``fall_reason``, ``steps_completed``,
-  ``steps_planned``, ``distance_m``;
-* the plan (the generator's trajectory, :func:`analysis.metrics.summary`): ``plan_dsp_max_s``,
-  ``plan_zmp_error_{rms,max}_{x,y,norm}_m``, ``plan_support_margin_min_m``,
-  ``plan_jerk_max_abs_{x,y}_m_s3``, ``plan_jerk_max_abs_m_s3`` (larger axis),
-  ``plan_com_speed_peak_m_s``, ``setup_time_s``, ``compute_time_per_sample_s``;
-* the measurement (sim mode, :func:`analysis.walk_metrics.walk_summary`; None in model mode):
-  ``meas_zmp_error_{rms,max}_{x,y}_m`` (sensor ZMP against the reference, samples with contact),
-  ``meas_zmp_margin_min_ss_m`` (smallest margin of the sensor ZMP to the planned sole in single
-  support), ``meas_zmp_inside_share_ss``, ``meas_jerk_max_abs_{x,y}_m_s3`` and
-  ``meas_jerk_max_abs_m_s3`` (filtered measured CoM jerk), ``meas_com_speed_peak_m_s`` (central
-  differences of the measured CoM, :func:`measured_com_speed_peak`), ``simulated_time_s``,
-  ``wall_time_s``, ``real_time_factor``;
-* claims: ``jerk_bound_m_s3`` (the bound the DSPs were designed for, None when ``dsp_duration`` is
-  set), ``plan_jerk_within_bound``, ``meas_jerk_within_bound``.
+  text is in ``error``), ``fall_reason``;
+* every registered metric (:mod:`analysis.metric_defs`, in its order; each column's unit and
+  meaning are there): the ``"model"`` ones of the generator's trajectory (``plan_*``,
+  ``steps_planned``, ``setup_time_s``, ``compute_time_s``, ``compute_time_per_sample_s``,
+  :func:`analysis.metrics.summary`), the ``"walk"`` ones of the simulated walk (``fell``,
+  ``completed``, ``time_of_fall_s``, ``steps_completed``, ``distance_m``, ``meas_*`` ...,
+  :func:`analysis.walk_metrics.walk_summary`; None in model mode), and the ``"run"`` ones
+  (``plan_jerk_within_bound``, ``meas_jerk_within_bound``);
+* ``com_height_m`` (the LIPM height H used) and ``jerk_bound_m_s3`` (the bound the DSPs were
+  designed for and the claims check, None when ``dsp_duration`` is set).
 
 :data:`TIMING_COLUMNS` are measurements of the machine (they differ between two runs of the same
 spec); every other column is a deterministic function of the spec.
@@ -48,7 +43,6 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
-import math
 import types
 import typing
 from collections.abc import Iterable, Mapping, Sequence
@@ -59,26 +53,21 @@ from typing import Any
 import numpy as np
 
 from analysis.jsonio import cell, plain
-from analysis.metrics import peak_speed, summary
+from analysis.metric_defs import RunInput, evaluate, names
+from analysis.metrics import summary
 from zmpbench.checks import as_float, integer, non_negative, positive
 from zmpbench.errors import ParameterError, ZmpBenchError
 from zmpbench.lipm import LIPM
 from zmpbench.plan import FootstepPlan
 from zmpbench.reference import PEAK_FACTORS, zmp_reference
 from zmpbench.registry import generator_class, get_generator, list_generators
-from zmpbench.trajectory import Trajectory
 
 MODES = ("model", "sim")
 SHAPES = tuple(PEAK_FACTORS)
 #: Version of the key's canonical form; bump it when the meaning of a spec field changes.
 KEY_VERSION = 1
 #: Columns that measure the machine, not the run (excluded when comparing tables).
-TIMING_COLUMNS = (
-    "setup_time_s",
-    "compute_time_per_sample_s",
-    "wall_time_s",
-    "real_time_factor",
-)
+TIMING_COLUMNS = tuple(names(timing=True))
 #: Decimation of the measured traces kept for plots (1 kHz physics -> 100 Hz).
 TRACE_EVERY = 10
 
@@ -475,64 +464,13 @@ def build_plan(spec: RunSpec) -> FootstepPlan:
     return plan
 
 
-def measured_com_speed_peak(com: np.ndarray, dt: float) -> float:
-    """Peak horizontal speed of a measured CoM [m/s]: central differences
-    (``numpy.gradient``) of the x, y samples, then :func:`analysis.metrics.peak_speed`."""
-    if com.shape[0] < 2:
-        return math.nan
-    return peak_speed(np.gradient(np.asarray(com)[:, :2], dt, axis=0))
-
-
-def _plan_columns(traj: Trajectory) -> dict[str, Any]:
-    s = summary(traj, include_params=False)
-    out: dict[str, Any] = {}
-    plan = traj.reference.plan
-    out["plan_dsp_max_s"] = float(max(plan.dsp_durations)) if plan is not None else None
-    for stat in ("rms", "max"):
-        for axis in ("x", "y", "norm"):
-            out[f"plan_zmp_error_{stat}_{axis}_m"] = s[f"zmp_error_{stat}_{axis}_m"]
-    out["plan_support_margin_min_m"] = s["support_margin_min_m"]
-    out["plan_jerk_max_abs_x_m_s3"] = s["jerk_max_abs_x_m_s3"]
-    out["plan_jerk_max_abs_y_m_s3"] = s["jerk_max_abs_y_m_s3"]
-    out["plan_jerk_max_abs_m_s3"] = max(s["jerk_max_abs_x_m_s3"], s["jerk_max_abs_y_m_s3"])
-    out["plan_com_speed_peak_m_s"] = s["com_speed_peak_m_s"]
-    out["setup_time_s"] = s["setup_time_s"]
-    out["compute_time_per_sample_s"] = s["compute_time_per_sample_s"]
-    return out
-
-
-_MEAS_KEYS = (
-    "meas_zmp_error_rms_x_m",
-    "meas_zmp_error_rms_y_m",
-    "meas_zmp_error_max_x_m",
-    "meas_zmp_error_max_y_m",
-    "meas_zmp_margin_min_ss_m",
-    "meas_zmp_inside_share_ss",
-    "meas_jerk_max_abs_x_m_s3",
-    "meas_jerk_max_abs_y_m_s3",
-    "meas_jerk_max_abs_m_s3",
-    "meas_com_speed_peak_m_s",
-    "simulated_time_s",
-    "wall_time_s",
-    "real_time_factor",
-)
-
-
 def _bound(spec: RunSpec) -> float | None:
     return spec.plan.max_jerk if spec.plan.dsp_duration is None else None
 
 
-def _outcome_model(spec: RunSpec, traj: Trajectory) -> dict[str, Any]:
-    return {
-        "status": "planned",
-        "error": None,
-        "fell": None,
-        "time_of_fall_s": None,
-        "fall_reason": None,
-        "steps_completed": None,
-        "steps_planned": traj.reference.plan.n_swings if traj.reference.plan else None,
-        "distance_m": None,
-    }
+def _metrics_of(summary_: Mapping[str, Any], sources: Sequence[str]) -> dict[str, Any]:
+    """The registered metrics of ``sources`` from a summary (None where it has none)."""
+    return {n: summary_.get(n) for n in names(sources)}
 
 
 def _run_model(spec: RunSpec) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
@@ -540,10 +478,8 @@ def _run_model(spec: RunSpec) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     reference = zmp_reference(plan, spec.plan.dt, spec.plan.shape)
     model = LIPM(spec.plan.height())
     traj = get_generator(spec.generator, **dict(spec.params)).generate(reference, model)
-    row = _outcome_model(spec, traj)
-    row.update(_plan_columns(traj))
-    row.update({k: None for k in _MEAS_KEYS})
-    row["meas_jerk_within_bound"] = None
+    row: dict[str, Any] = {"status": "planned", "error": None, "fall_reason": None}
+    row.update(_metrics_of(summary(traj, include_params=False), ("model", "walk")))
     row["com_height_m"] = model.com_height
     traces = {
         "times": traj.times,
@@ -586,32 +522,8 @@ def _run_sim(spec: RunSpec, gui: bool = False) -> tuple[dict[str, Any], dict[str
     res = simulate_walk(plan, spec.generator, dict(spec.params), **kwargs)
     w = walk_summary(res, jerk_bound=spec.plan.max_jerk)
     status = "fell" if res.fell else ("walked" if res.completed else "stopped")
-    row: dict[str, Any] = {
-        "status": status,
-        "error": None,
-        "fell": bool(res.fell),
-        "time_of_fall_s": w["time_of_fall"],
-        "fall_reason": w["fall_reason"],
-        "steps_completed": w["steps_completed"],
-        "steps_planned": w["steps_planned"],
-        "distance_m": w["distance_m"],
-    }
-    row.update(_plan_columns(res.trajectory))
-    for stat in ("rms", "max"):
-        for axis in ("x", "y"):
-            row[f"meas_zmp_error_{stat}_{axis}_m"] = w[f"zmp_error_{stat}_{axis}_m"]
-    row["meas_zmp_margin_min_ss_m"] = w["zmp_margin_min_ss_m"]
-    row["meas_zmp_inside_share_ss"] = w["zmp_inside_fraction"]
-    row["meas_jerk_max_abs_x_m_s3"] = w["max_abs_jerk_x"]
-    row["meas_jerk_max_abs_y_m_s3"] = w["max_abs_jerk_y"]
-    row["meas_jerk_max_abs_m_s3"] = w["max_abs_jerk"]
-    row["meas_com_speed_peak_m_s"] = measured_com_speed_peak(res.com, res.physics_dt)
-    row["simulated_time_s"] = w["simulated_time_s"]
-    row["wall_time_s"] = w["wall_time_s"]
-    row["real_time_factor"] = w["real_time_factor"]
-    bound = _bound(spec)
-    mj = row["meas_jerk_max_abs_m_s3"]
-    row["meas_jerk_within_bound"] = None if bound is None or mj is None else bool(mj <= bound)
+    row: dict[str, Any] = {"status": status, "error": None, "fall_reason": w["fall_reason"]}
+    row.update(_metrics_of(w, ("model", "walk")))
     row["com_height_m"] = float(res.com_height)
     sl = slice(None, None, TRACE_EVERY)
     traces = {
@@ -624,15 +536,15 @@ def _run_sim(spec: RunSpec, gui: bool = False) -> tuple[dict[str, Any], dict[str
 
 
 def _finish(spec: RunSpec, row: dict[str, Any], params: Mapping[str, Any]) -> dict[str, Any]:
+    row = {k: plain(v) for k, v in row.items()}
     bound = _bound(spec)
     row["jerk_bound_m_s3"] = bound
-    pj = row["plan_jerk_max_abs_m_s3"]
-    row["plan_jerk_within_bound"] = None if bound is None else bool(pj <= bound)
+    row.update(evaluate("run", RunInput(bound, row)))
     out = spec.identity()
     for k, v in dict(params).items():
         out[f"param.{k}"] = cell(v)
     out.update(row)
-    return {k: plain(v) for k, v in out.items()}
+    return out
 
 
 def error_row(spec: RunSpec, exc: BaseException) -> dict[str, Any]:

@@ -11,7 +11,7 @@ import io
 import math
 import os
 import tempfile
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -94,6 +94,7 @@ def to_markdown(
     columns: Sequence[str] | None = None,
     digits: int = 4,
     headers: Mapping[str, str] | None = None,
+    formats: Mapping[str, Callable[[Any], str]] | None = None,
 ) -> str:
     """A GitHub-flavoured Markdown table of ``rows``.
 
@@ -102,10 +103,15 @@ def to_markdown(
         columns: which keys, in order (default: every key, in order of first appearance).
         digits: significant figures of float cells.
         headers: optional display names per column (default: the key).
+        formats: optional cell formatter per column (default: :func:`format_value` at
+            ``digits``), e.g. a registered metric's :meth:`~analysis.metric_defs.Metric.format`.
     """
     cols = _check(rows, columns)
     names = [(headers or {}).get(c, c) for c in cols]
-    body = [[format_value(row.get(c), digits).replace("|", "\\|") for c in cols] for row in rows]
+    fmt = [(formats or {}).get(c) or (lambda v: format_value(v, digits)) for c in cols]
+    body = [
+        [f(row.get(c)).replace("|", "\\|") for c, f in zip(cols, fmt, strict=True)] for row in rows
+    ]
     numeric = [
         all(
             isinstance(row.get(c), (int, float)) and not isinstance(row.get(c), bool)

@@ -20,6 +20,8 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
+from analysis.metric_defs import upgrade_keys
+
 #: (label, terrain name, terrain parameters): the paper's terrains and the rough ones past it.
 RUNS: tuple[tuple[str, str, dict[str, Any]], ...] = (
     ("flat", "flat", {}),
@@ -71,7 +73,7 @@ def _result(s: dict[str, Any]) -> str:
         leg = why[3:].split(" target")[0].strip()
         why = f"IK stop, {leg}: {why.split('unreachable: ', 1)[1]}"
     verb = "fell" if s["fell"] else "stopped"
-    return f"{verb} at t = {s['time_of_fall']:.2f} s: {why}"
+    return f"{verb} at t = {s['time_of_fall_s']:.2f} s: {why}"
 
 
 def to_markdown(rows: Sequence[dict[str, Any]]) -> str:
@@ -84,14 +86,15 @@ def to_markdown(rows: Sequence[dict[str, Any]]) -> str:
     )
     lines = []
     for s in rows:
+        s = upgrade_keys(s, "walk")  # a summary of an older terrain_runs.json
         lines.append(
             f"| {s['generator']} | {s['label']} | {s['steps_completed']} / {s['steps_planned']} "
-            f"| {_result(s)} | {_pct(s['zmp_inside_fraction'])} / "
-            f"{_pct(s['zmp_inside_fraction_contact_ss'])} / "
-            f"{_pct(s['zmp_inside_fraction_projected'])} "
-            f"| {s['max_abs_jerk_x']:.1f} / {s['max_abs_jerk_y']:.1f} "
-            f"| {1e3 * s.get('zmp_vertical_error_max_m', 0.0):.2f} / "
-            f"{1e3 * s.get('zmp_vertical_error_rms_m', 0.0):.2f} | {s['wall_s']:.0f} |"
+            f"| {_result(s)} | {_pct(s['meas_zmp_inside_share_ss'])} / "
+            f"{_pct(s['meas_zmp_inside_share_ss_contact'])} / "
+            f"{_pct(s['meas_zmp_inside_share_ss_projected'])} "
+            f"| {s['meas_jerk_max_abs_x_m_s3']:.1f} / {s['meas_jerk_max_abs_y_m_s3']:.1f} "
+            f"| {1e3 * (s.get('zmp_vertical_error_max_m') or 0.0):.2f} / "
+            f"{1e3 * (s.get('zmp_vertical_error_rms_m') or 0.0):.2f} | {s['wall_s']:.0f} |"
         )
     return head + "\n".join(lines) + "\n"
 

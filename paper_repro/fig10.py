@@ -102,9 +102,9 @@ def status(s: dict[str, Any]) -> str:
         why = s["fall_reason"] or "stopped"
         if why.startswith("ik:"):
             why = "IK: " + why.split("unreachable: ")[-1].split(" outside")[0]
-        head = f"stopped at t = {s['time_of_fall']:.2f} s after {s['steps_completed']} of {s['steps_planned']} steps ({why})"
-    inside = s.get("zmp_inside_fraction")
-    ca = s.get("zmp_inside_fraction_contact_ss")
+        head = f"stopped at t = {s['time_of_fall_s']:.2f} s after {s['steps_completed']} of {s['steps_planned']} steps ({why})"
+    inside = s.get("meas_zmp_inside_share_ss")
+    ca = s.get("meas_zmp_inside_share_ss_contact")
     tail = (
         f"ZMP in sole (single support): {100 * inside:.1f} % strict, {100 * ca:.1f} % swing foot unloaded"
         if inside is not None and ca is not None

@@ -70,9 +70,9 @@ def main(argv: Sequence[str] | None = None) -> list[Path]:
         axes[1].set_xlim(0.0, float(t[-1]) if t.size else 1.0)
         axes[0].text(
             0.99, 0.03,
-            f"single support: measured ZMP inside the sole {100 * (s['zmp_inside_fraction'] or 0):.1f} % "
-            f"of the time (min margin {1e3 * (s['zmp_margin_min_ss_m'] or float('nan')):.1f} mm)\n"
-            f"RMS error x {1e3 * s['zmp_error_rms_x_m']:.1f} mm, y {1e3 * s['zmp_error_rms_y_m']:.1f} mm",
+            f"single support: measured ZMP inside the sole {100 * (s['meas_zmp_inside_share_ss'] or 0):.1f} % "
+            f"of the time (min margin {1e3 * (s['meas_zmp_margin_min_ss_m'] or float('nan')):.1f} mm)\n"
+            f"RMS error x {1e3 * s['meas_zmp_error_rms_x_m']:.1f} mm, y {1e3 * s['meas_zmp_error_rms_y_m']:.1f} mm",
             transform=axes[0].transAxes, ha="right", va="bottom", fontsize=7.5,
             bbox={"facecolor": "white", "edgecolor": "0.8", "alpha": 0.9},
         )  # fmt: skip

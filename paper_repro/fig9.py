@@ -45,8 +45,8 @@ def paper_walk(generator: str) -> WalkResult:
 def status_line(s: dict) -> str:
     """One line: walked / fell, steps, distance and the claims."""
     walk = (
-        f"fell at t = {s['time_of_fall']:.2f} s ({s['fall_reason']})"
-        if s["time_of_fall"]
+        f"fell at t = {s['time_of_fall_s']:.2f} s ({s['fall_reason']})"
+        if s["time_of_fall_s"]
         else "no fall"
     )
     c = s["claims"]
@@ -63,7 +63,7 @@ def main(argv: Sequence[str] | None = None) -> list[Path]:
     jerk = measured_jerk(res, jf)
     t = res.times
     traj = res.trajectory
-    bound = s["jerk_bound"]
+    bound = s["jerk_bound_m_s3"]
     with plt.rc_context(RC):
         fig, axes = plt.subplots(2, 1, sharex=True, figsize=(7.5, 6.0), layout="constrained")
         ax = axes[0]
@@ -100,7 +100,7 @@ def main(argv: Sequence[str] | None = None) -> list[Path]:
         ax.legend(loc="lower left", ncols=3)
         ax.text(
             0.99, 0.97,
-            f"measured max |jerk x| = {s['max_abs_jerk_x']:.1f} m/s$^3$ (y: {s['max_abs_jerk_y']:.1f})\n"
+            f"measured max |jerk x| = {s['meas_jerk_max_abs_x_m_s3']:.1f} m/s$^3$ (y: {s['meas_jerk_max_abs_y_m_s3']:.1f})\n"
             f"filter: {s['jerk_filter']}",
             transform=ax.transAxes, ha="right", va="top", fontsize=7.5,
             bbox={"facecolor": "white", "edgecolor": "0.8", "alpha": 0.9},

@@ -103,8 +103,11 @@ def _parser() -> argparse.ArgumentParser:
                     help="a generator parameter (NAME, or GENERATOR.NAME for one generator); "
                     "repeatable")  # fmt: skip
     pg.add_argument("--params-file", type=Path, metavar="FILE",
-                    help="parameters from TOML (Python >= 3.11) or YAML: top-level NAME = VALUE, "
-                    "[GENERATOR] tables, [plan] and [sim] tables")  # fmt: skip
+                    help="parameters from TOML or YAML: top-level NAME = VALUE, "
+                    "[GENERATOR] tables, [plan], [sim] and [report] tables")  # fmt: skip
+    pg.add_argument("--metrics", default=None, metavar="A,B",
+                    help="metrics of the report's table, the panels and the summary printed "
+                    "(registered names, docs/cli.md; default: the registry's)")  # fmt: skip
 
     execs = argparse.ArgumentParser(add_help=False)
     eg = execs.add_argument_group("where the runs execute")
@@ -233,16 +236,19 @@ class _Inputs:
     params: dict[str, Any]
     plan: Any
     sim: Any
+    metrics: list[str] | None = None
 
 
 def _inputs(args: argparse.Namespace, generators: Sequence[str], shape: str | None) -> _Inputs:
     """Generator parameters, plan and sim settings from --params-file, then the options."""
+    from analysis.metric_defs import report_metrics, select
     from analysis.runs import PlanSettings, SimSettings, coerce
     from analysis.sweep import parse_assignment
 
     params: dict[str, Any] = {}
     plan_over: dict[str, Any] = {}
     sim_over: dict[str, Any] = {}
+    metrics: Any = None
     if args.params_file is not None:
         data = load_params_file(args.params_file)
         from zmpbench.registry import list_generators
@@ -253,6 +259,8 @@ def _inputs(args: argparse.Namespace, generators: Sequence[str], shape: str | No
                 plan_over.update(value)
             elif key == "sim" and isinstance(value, dict):
                 sim_over.update(value)
+            elif key == "report" and isinstance(value, dict):
+                metrics = report_metrics(value, f"{args.params_file}: [report]")
             elif key in registered and isinstance(value, dict):
                 for name, v in value.items():
                     params[f"{key}.{name}"] = v
@@ -260,7 +268,7 @@ def _inputs(args: argparse.Namespace, generators: Sequence[str], shape: str | No
                 raise ValidationError(
                     f"{args.params_file}: [{key}]",
                     key,
-                    f"plan, sim or a registered generator, one of {sorted(registered)}",
+                    f"plan, sim, report or a registered generator, one of {sorted(registered)}",
                 )
             else:
                 params[key] = value
@@ -287,7 +295,9 @@ def _inputs(args: argparse.Namespace, generators: Sequence[str], shape: str | No
         if name not in sim_types:
             raise ValidationError(f"sim.{name}", value, f"a sim field among {sorted(sim_types)}")
         sim_over[name] = coerce(f"sim.{name}", sim_types[name], value)
-    return _Inputs(params, PlanSettings(**plan_over), SimSettings(**sim_over))
+    if args.metrics is not None:
+        metrics = select(args.metrics, "--metrics")
+    return _Inputs(params, PlanSettings(**plan_over), SimSettings(**sim_over), metrics)
 
 
 def _check_gui(args: argparse.Namespace, mode: str) -> None:
@@ -385,25 +395,17 @@ def cmd_run(args: argparse.Namespace, argv: Sequence[str]) -> int:
             from analysis.plots import terrain_overlays
 
             figs = [p.name for p in terrain_overlays([row], {row["key"]: traces}, out)]
+    from analysis.metric_defs import names
     from analysis.report import outcome, write_report
 
     write_report([row], out / "report.md", title=f"zmpbench run: {args.generator}",
-                 command=_command_line(argv), figures=figs)  # fmt: skip
+                 command=_command_line(argv), figures=figs, metrics=inp.metrics)  # fmt: skip
     if row["status"] == "error":
         print(f"zmpbench: run failed: {row['error']}", file=sys.stderr)
         return EXIT_FAILURE
     if not args.quiet:
         print(f"{args.generator} on {args.terrain} ({mode}): {outcome(row)}")
-        for k in (
-            "steps_completed",
-            "plan_zmp_error_rms_norm_m",
-            "meas_zmp_error_rms_x_m",
-            "plan_jerk_max_abs_m_s3",
-            "meas_jerk_max_abs_m_s3",
-            "plan_com_speed_peak_m_s",
-            "compute_time_per_sample_s",
-            "real_time_factor",
-        ):
+        for k in inp.metrics or names(view="cli"):
             if row.get(k) is not None:
                 print(f"  {k} = {row[k]:.6g}")
         print(f"written to {out}/ (run.json, results.csv, results.parquet, report.md)")
@@ -416,6 +418,7 @@ def _many(
     specs: list,
     out: Path,
     title: str,
+    metrics: list[str] | None = None,
 ) -> int:
     from analysis.report import write_report
     from analysis.sweep import make_executor, read_traces, run_sweep
@@ -447,12 +450,12 @@ def _many(
 
         traces = {r["key"]: t for r in rows if (t := read_traces(out, r["key"])) is not None}
         figs = [p.name for p in terrain_overlays(rows, traces, out, varying_columns(rows))]
-        panel = metric_panels(rows, out)
+        panel = metric_panels(rows, out, metrics)
         if panel is not None:
             figs.append(panel.name)
     report = write_report(rows, out / "report.md", title=title, command=_command_line(argv),
                           executor=f"{executor.name}, {executor.workers} workers",
-                          figures=figs)  # fmt: skip
+                          figures=figs, metrics=metrics)  # fmt: skip
     _say(args, f"{outcome.executed} runs executed, {outcome.skipped} found done; "
                f"{report}, {out / 'results.csv'}, {out / 'results.parquet'}")  # fmt: skip
     errors = [r for r in rows if r.get("status") == "error"]
@@ -481,7 +484,8 @@ def cmd_compare(args: argparse.Namespace, argv: Sequence[str]) -> int:
     inp = _inputs(args, gens, None)
     specs = grid_specs(gens, terrains, {"shape": shapes}, plan=inp.plan, sim=inp.sim,
                        params=inp.params, mode=mode, seed=args.seed)  # fmt: skip
-    return _many(args, argv, specs, args.out or Path("results/compare"), "zmpbench comparison")
+    return _many(args, argv, specs, args.out or Path("results/compare"), "zmpbench comparison",
+                 inp.metrics)  # fmt: skip
 
 
 def cmd_sweep(args: argparse.Namespace, argv: Sequence[str]) -> int:
@@ -498,7 +502,8 @@ def cmd_sweep(args: argparse.Namespace, argv: Sequence[str]) -> int:
     inp = _inputs(args, gens, args.shape)
     specs = grid_specs(gens, terrains, grid, plan=inp.plan, sim=inp.sim, params=inp.params,
                        mode=mode, seed=args.seed)  # fmt: skip
-    return _many(args, argv, specs, args.out or Path("results/sweep"), "zmpbench sweep")
+    return _many(args, argv, specs, args.out or Path("results/sweep"), "zmpbench sweep",
+                 inp.metrics)  # fmt: skip
 
 
 def figure_modules() -> list[str]:

@@ -100,10 +100,10 @@ def test_rows_written_as_csv_equal_the_metrics_functions(lag_generator, tmp_path
     traj = trajs[lag_generator]
     err = tracking_error(traj.zmp, ref.zmp)
     margins = support_margins(traj.zmp, ref.polygons, ref.support_index)
-    assert float(back["zmp_error_rms_norm_m"]) == err.rms_norm
-    assert float(back["zmp_error_max_x_m"]) == err.max[0]
-    assert float(back["jerk_max_abs_y_m_s3"]) == max_abs_jerk(traj.com_jerk)[1]
-    assert float(back["support_margin_min_m"]) == margins.min()
+    assert float(back["plan_zmp_error_rms_norm_m"]) == err.rms_norm
+    assert float(back["plan_zmp_error_max_x_m"]) == err.max[0]
+    assert float(back["plan_jerk_max_abs_y_m_s3"]) == max_abs_jerk(traj.com_jerk)[1]
+    assert float(back["plan_support_margin_min_m"]) == margins.min()
     assert back["generator"] == lag_generator
     assert err.rms_norm > 0.0  # a lagging CoM does not track: the check is not vacuous
 
@@ -118,7 +118,11 @@ def test_markdown_cells_are_the_metrics_rounded(lag_generator, tmp_path):
     names = [c.strip() for c in header.strip("|").split("|")]
     assert names == list(TABLE_COLUMNS)
     got = dict(zip(names, cells, strict=True))
-    for key in ("zmp_error_rms_norm_m", "jerk_max_abs_x_m_s3", "support_margin_min_m"):
+    for key in (
+        "plan_zmp_error_rms_norm_m",
+        "plan_jerk_max_abs_x_m_s3",
+        "plan_support_margin_min_m",
+    ):
         assert float(got[key]) == pytest.approx(rows[0][key], rel=1e-4)
     assert rule.count("|") == len(TABLE_COLUMNS) + 1
 
@@ -140,7 +144,7 @@ def test_compare_params_reach_the_generator(lag_generator):
         )[0]
         for lag in (0, 20)
     }
-    assert rows[20]["zmp_error_max_norm_m"] > rows[0]["zmp_error_max_norm_m"]
+    assert rows[20]["plan_zmp_error_max_norm_m"] > rows[0]["plan_zmp_error_max_norm_m"]
 
 
 def test_compare_defaults_to_every_registered_generator(lag_generator, monkeypatch):
@@ -190,9 +194,9 @@ def test_summary_of_every_registered_generator_is_sane(name):
     ref = zmp_reference(FootstepPlan.straight_walk(2, 0.1, 0.078, 1.5, 0.2), 0.05)
     traj = zmpbench.get_generator(name).generate(ref, LIPM(0.25))
     s = summary(traj)
-    assert s["support_margin_min_m"] > -0.01
-    assert s["com_final_offset_m"] < 0.01
-    assert s["zmp_error_rms_norm_m"] == tracking_error(traj.zmp, ref.zmp).rms_norm
+    assert s["plan_support_margin_min_m"] > -0.01
+    assert s["plan_com_final_offset_m"] < 0.01
+    assert s["plan_zmp_error_rms_norm_m"] == tracking_error(traj.zmp, ref.zmp).rms_norm
     assert s["generator"] == name
 
 

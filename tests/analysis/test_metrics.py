@@ -140,14 +140,14 @@ def test_summary_of_a_com_at_rest_offset_from_the_reference():
     d = np.array([0.002, 0.0015])
     traj = _trajectory(ref, np.broadcast_to(d, ref.zmp.shape).copy(), model, compute_time=0.3)
     s = summary(traj)
-    assert s["zmp_error_rms_norm_m"] == pytest.approx(0.0025, rel=1e-12)
-    assert s["zmp_error_max_x_m"] == pytest.approx(0.002, rel=1e-12)
-    assert s["jerk_max_abs_x_m_s3"] == 0.0 and s["com_speed_peak_m_s"] == 0.0
-    assert s["com_final_offset_m"] == pytest.approx(0.0025, rel=1e-12)
+    assert s["plan_zmp_error_rms_norm_m"] == pytest.approx(0.0025, rel=1e-12)
+    assert s["plan_zmp_error_max_x_m"] == pytest.approx(0.002, rel=1e-12)
+    assert s["plan_jerk_max_abs_x_m_s3"] == 0.0 and s["plan_com_speed_peak_m_s"] == 0.0
+    assert s["plan_com_final_offset_m"] == pytest.approx(0.0025, rel=1e-12)
     assert s["compute_time_per_sample_s"] == pytest.approx(0.3 / len(ref))
     # the model ZMP (= CoM at rest) is 0.001 m beyond the right edge on every sample
-    assert s["support_margin_min_m"] == pytest.approx(-0.001, abs=1e-12)
-    assert s["support_inside_share"] == 0.0
+    assert s["plan_support_margin_min_m"] == pytest.approx(-0.001, abs=1e-12)
+    assert s["plan_support_inside_share"] == 0.0
     assert all(isinstance(v, (str, int, float, bool)) or v is None for v in s.values())
 
 
@@ -160,10 +160,10 @@ def test_summary_margin_on_a_walk_uses_each_samples_polygon():
     ref = zmp_reference(plan, 0.01)
     traj = _trajectory(ref, np.zeros(ref.zmp.shape), model)
     s = summary(traj)
-    assert s["support_margin_min_m"] == pytest.approx(-(0.04 - 0.0315), abs=1e-12)
+    assert s["plan_support_margin_min_m"] == pytest.approx(-(0.04 - 0.0315), abs=1e-12)
     single = ref.phase == 1
-    assert s["support_inside_share"] == pytest.approx(1.0 - single.mean())
-    assert s["zmp_error_max_y_m"] == pytest.approx(0.04, abs=1e-12)
+    assert s["plan_support_inside_share"] == pytest.approx(1.0 - single.mean())
+    assert s["plan_zmp_error_max_y_m"] == pytest.approx(0.04, abs=1e-12)
 
 
 def test_summary_jerk_matches_the_closed_form_of_a_cubic_com():
@@ -178,8 +178,8 @@ def test_summary_jerk_matches_the_closed_form_of_a_cubic_com():
     jerk = np.column_stack([np.full(n, 3.0), np.zeros(n)])
     traj = Trajectory(t, com, vel, acc, jerk, model.zmp(com, acc), ref, model, "hand_built")
     s = summary(traj)
-    assert s["jerk_max_abs_x_m_s3"] == 3.0
-    assert s["acc_max_abs_x_m_s2"] == pytest.approx(3.0)
-    assert s["com_speed_peak_m_s"] == pytest.approx(1.5)
+    assert s["plan_jerk_max_abs_x_m_s3"] == 3.0
+    assert s["plan_acc_max_abs_x_m_s2"] == pytest.approx(3.0)
+    assert s["plan_com_speed_peak_m_s"] == pytest.approx(1.5)
     # ZMP error = |com - acc/omega^2| at the end: 0.5 - 3 * 0.3 / g
-    assert s["zmp_error_max_x_m"] == pytest.approx(0.5 - 3.0 * 0.3 / model.gravity)
+    assert s["plan_zmp_error_max_x_m"] == pytest.approx(0.5 - 3.0 * 0.3 / model.gravity)

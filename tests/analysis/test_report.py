@@ -36,14 +36,14 @@ def test_report_numbers_equal_the_metrics_functions():
         traj = get_generator(spec.generator).generate(ref, LIPM(spec.plan.height()))
         s = summary(traj, include_params=False)
         assert cells["generator"] == spec.generator and cells["shape"] == spec.plan.shape
-        for col, key in [
-            ("plan_zmp_error_rms_norm_m", "zmp_error_rms_norm_m"),
-            ("plan_zmp_error_max_norm_m", "zmp_error_max_norm_m"),
-            ("plan_support_margin_min_m", "support_margin_min_m"),
-            ("plan_com_speed_peak_m_s", "com_speed_peak_m_s"),
+        for col in [
+            "plan_zmp_error_rms_norm_m",
+            "plan_zmp_error_max_norm_m",
+            "plan_support_margin_min_m",
+            "plan_com_speed_peak_m_s",
         ]:
-            assert cells[MAIN_COLUMNS[col]] == format_value(s[key], 4), col
-        jerk = max(s["jerk_max_abs_x_m_s3"], s["jerk_max_abs_y_m_s3"])
+            assert cells[MAIN_COLUMNS[col]] == format_value(s[col], 4), col
+        jerk = max(s["plan_jerk_max_abs_x_m_s3"], s["plan_jerk_max_abs_y_m_s3"])
         assert cells[MAIN_COLUMNS["plan_jerk_max_abs_m_s3"]] == format_value(jerk, 4)
     # model mode: no measured columns, and the machine is named
     assert "meas ZMP" not in md.split("## The paper's claims")[0]
@@ -129,9 +129,6 @@ def test_sim_report_numbers_equal_the_walk_metrics():
     res = simulate_walk(build_plan(spec), "convolution_sum", generator_dt=SHORT.dt,
                         com_height=SHORT.height())  # fmt: skip
     w = walk_summary(res)
-    assert cells[MAIN_COLUMNS["meas_jerk_max_abs_m_s3"]] == format_value(w["max_abs_jerk"], 4)
-    assert cells[MAIN_COLUMNS["meas_zmp_error_rms_x_m"]] == format_value(w["zmp_error_rms_x_m"], 4)
-    assert cells[MAIN_COLUMNS["meas_zmp_margin_min_ss_m"]] == format_value(
-        w["zmp_margin_min_ss_m"], 4
-    )
+    for col in ("meas_jerk_max_abs_m_s3", "meas_zmp_error_rms_x_m", "meas_zmp_margin_min_ss_m"):
+        assert cells[MAIN_COLUMNS[col]] == format_value(w[col], 4), col
     assert cells["steps"] == f"{w['steps_completed']} / {w['steps_planned']}"

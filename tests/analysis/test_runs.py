@@ -110,15 +110,17 @@ def test_model_row_equals_the_metrics_functions(name):
     traj = get_generator(name).generate(ref, LIPM(SHORT.height()))
     s = summary(traj, include_params=False)
     assert row["key"] == spec.key and row["status"] == "planned"
-    for col, key in [
-        ("plan_zmp_error_rms_norm_m", "zmp_error_rms_norm_m"),
-        ("plan_zmp_error_max_x_m", "zmp_error_max_x_m"),
-        ("plan_support_margin_min_m", "support_margin_min_m"),
-        ("plan_jerk_max_abs_y_m_s3", "jerk_max_abs_y_m_s3"),
-        ("plan_com_speed_peak_m_s", "com_speed_peak_m_s"),
+    for col in [
+        "plan_zmp_error_rms_norm_m",
+        "plan_zmp_error_max_x_m",
+        "plan_support_margin_min_m",
+        "plan_jerk_max_abs_y_m_s3",
+        "plan_com_speed_peak_m_s",
     ]:
-        assert row[col] == pytest.approx(s[key], rel=1e-12, abs=1e-15), col
-    assert row["plan_jerk_max_abs_m_s3"] == max(s["jerk_max_abs_x_m_s3"], s["jerk_max_abs_y_m_s3"])
+        assert row[col] == pytest.approx(s[col], rel=1e-12, abs=1e-15), col
+    assert row["plan_jerk_max_abs_m_s3"] == max(
+        s["plan_jerk_max_abs_x_m_s3"], s["plan_jerk_max_abs_y_m_s3"]
+    )
     assert row["plan_jerk_within_bound"] == (row["plan_jerk_max_abs_m_s3"] <= SHORT.max_jerk)
     assert row["plan_dsp_max_s"] == pytest.approx(max(ref.plan.dsp_durations))
     assert all(k.startswith("param.") for k in row if k.startswith("param"))
@@ -163,9 +165,8 @@ def test_sim_row_equals_the_walk_metrics():
     w = walk_summary(res)
     assert row["fell"] == w["fell"] and row["steps_completed"] == w["steps_completed"]
     assert row["status"] == ("fell" if w["fell"] else "walked" if w["completed"] else "stopped")
-    assert row["meas_jerk_max_abs_m_s3"] == pytest.approx(w["max_abs_jerk"], rel=1e-12)
-    assert row["meas_zmp_error_rms_x_m"] == pytest.approx(w["zmp_error_rms_x_m"], rel=1e-12)
-    assert row["meas_zmp_margin_min_ss_m"] == pytest.approx(w["zmp_margin_min_ss_m"], rel=1e-12)
+    for col in ("meas_jerk_max_abs_m_s3", "meas_zmp_error_rms_x_m", "meas_zmp_margin_min_ss_m"):
+        assert row[col] == pytest.approx(w[col], rel=1e-12), col
     v = np.gradient(res.com[:, :2], res.physics_dt, axis=0)
     assert row["meas_com_speed_peak_m_s"] == pytest.approx(np.max(np.linalg.norm(v, axis=1)))
     assert row["real_time_factor"] > 0

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import pytest
+
 from analysis.terrain_runs import RUNS, _result, to_markdown
 from zmpbench.terrain import get_terrain
 
@@ -17,9 +19,10 @@ def test_every_run_is_a_valid_terrain_with_a_unique_label():
 def _summary(**kw):
     base = {
         "generator": "convolution_sum", "label": "stairs_up 30/125 mm", "steps_completed": 11,
-        "steps_planned": 11, "completed": True, "fell": False, "time_of_fall": None,
-        "fall_reason": None, "zmp_inside_fraction": 0.99876, "zmp_inside_fraction_contact_ss": 1.0,
-        "zmp_inside_fraction_projected": None, "max_abs_jerk_x": 12.34, "max_abs_jerk_y": 5.0,
+        "steps_planned": 11, "completed": True, "fell": False, "time_of_fall_s": None,
+        "fall_reason": None, "meas_zmp_inside_share_ss": 0.99876,
+        "meas_zmp_inside_share_ss_contact": 1.0, "meas_zmp_inside_share_ss_projected": None,
+        "meas_jerk_max_abs_x_m_s3": 12.34, "meas_jerk_max_abs_y_m_s3": 5.0,
         "zmp_vertical_error_max_m": 0.00269, "zmp_vertical_error_rms_m": 0.0003, "wall_s": 21.4,
     }  # fmt: skip
     base.update(kw)
@@ -29,7 +32,7 @@ def _summary(**kw):
 def test_an_ik_stop_is_shortened_to_the_leg_and_the_limit():
     """An IK stop names its time, the leg and the limit, without the 4x4 target matrix."""
     s = _summary(
-        completed=False, time_of_fall=7.825,
+        completed=False, time_of_fall_s=7.825,
         fall_reason="ik: R leg target position (0.1, -0.02, -0.18) m, rotation [[1, 0, 0], "
         "[0, 1, 0], [0, 0, 1]] is unreachable: rleg_ankle_roll: needs 24.083 deg outside "
         "[-24.0, 24.0] deg",
@@ -39,7 +42,9 @@ def test_an_ik_stop_is_shortened_to_the_leg_and_the_limit():
         "stopped at t = 7.83 s: IK stop, R leg: rleg_ankle_roll: needs 24.083 deg outside "
         "[-24.0, 24.0] deg"
     )
-    fell = _result(_summary(completed=False, fell=True, time_of_fall=3.2, fall_reason="pelvis low"))
+    fell = _result(
+        _summary(completed=False, fell=True, time_of_fall_s=3.2, fall_reason="pelvis low")
+    )
     assert fell == "fell at t = 3.20 s: pelvis low"
 
 
@@ -51,3 +56,15 @@ def test_markdown_rows_show_percentages_and_millimetres():
     assert "| 11 / 11 | completed | 99.88 / 100.00 / – |" in rows[0]
     assert "| 12.3 / 5.0 | 2.69 / 0.30 | 21 |" in rows[0]
     assert rows[1].startswith("| linear_mpc | stairs_up 30/125 mm | 4 / 11 |")
+
+
+def test_an_old_summary_still_renders_with_a_deprecation_warning():
+    """A summary of an older terrain_runs.json (old metric names) gives the same row."""
+    from analysis.metric_defs import RENAMED
+
+    new = _summary()
+    back = {n: o for o, n in RENAMED["walk"].items()}
+    old = {back.get(k, k): v for k, v in new.items()}
+    assert "zmp_inside_fraction" in old and "time_of_fall" in old
+    with pytest.warns(DeprecationWarning, match="zmp_inside_fraction -> meas_zmp_inside_share_ss"):
+        assert to_markdown([old]) == to_markdown([new])

@@ -35,8 +35,8 @@ def test_short_walk_completes(name, params, n):
     res = terrain_walk(t, "convolution_sum", n_steps=n)
     s = terrain_summary(res)
     assert res.completed and not res.fell, s["fall_reason"]
-    assert s["zmp_inside_fraction_contact_ss"] == 1.0
-    assert s["zmp_inside_fraction"] > 0.98
+    assert s["meas_zmp_inside_share_ss_contact"] == 1.0
+    assert s["meas_zmp_inside_share_ss"] > 0.98
     last = res.plan.footsteps[-1].position
     assert res.com[-1, 2] - last[2] == pytest.approx(res.com[0, 2], abs=0.015)
     assert s["zmp_vertical_error_max_m"] < 0.01
