@@ -35,6 +35,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from analysis.jsonio import dumps, json_line, loads
+from analysis.metric_defs import upgrade_keys
 from analysis.runs import (
     PlanSettings,
     RunSpec,
@@ -366,7 +367,8 @@ def make_executor(kind: str = "process", workers: int | None = None, scheduler: 
 
 # -- the journal and the tables -------------------------------------------------------------------
 def read_journal(path: str | os.PathLike[str]) -> dict[str, dict[str, Any]]:
-    """Rows of a journal by key (the last row wins); a torn last line is dropped."""
+    """Rows of a journal by key (the last row wins); a torn last line is dropped; a column
+    renamed since (:data:`analysis.metric_defs.RENAMED`, ``"run"``) is read under its new name."""
     rows: dict[str, dict[str, Any]] = {}
     p = Path(path)
     if not p.exists():
@@ -379,7 +381,7 @@ def read_journal(path: str | os.PathLike[str]) -> dict[str, dict[str, Any]]:
         except json.JSONDecodeError:
             continue  # only a torn last line can be invalid: each line is one write
         if isinstance(row, dict) and "key" in row:
-            rows[row["key"]] = row
+            rows[row["key"]] = upgrade_keys(row, "run")  # a journal of a renamed column
     return rows
 
 
