@@ -250,10 +250,6 @@ def _share(mask: np.ndarray) -> float:
     return float(np.mean(mask)) if mask.size else math.nan
 
 
-def _axis(arr: Any, i: int) -> float:
-    return math.nan if arr is None else float(arr[i])
-
-
 def _err(stat: str, i: int) -> Callable[[Any], float]:
     """Per-axis (i = 0, 1) or planar-norm (i = 2) tracking-error statistic of an input."""
 
