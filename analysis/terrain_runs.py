@@ -2,9 +2,9 @@
 
 ``python -m analysis.terrain_runs [--generators A B] [--workers 2] [--out figures]`` walks each
 registered generator (default: ``convolution_sum``, ``preview_control``, ``linear_mpc``) across
-each terrain of :data:`RUNS` with :func:`zmpbench.terrain.walks.terrain_walk` (the planner's
+each terrain of :data:`RUNS` with :func:`analysis.terrain_walks.terrain_walk` (the planner's
 footsteps, the paper's timing, 50 ms generator period, 1 kHz physics) and writes
-``terrain_runs.json`` (one :func:`~zmpbench.terrain.walks.terrain_summary` per walk, plus the
+``terrain_runs.json`` (one :func:`~analysis.terrain_walks.terrain_summary` per walk, plus the
 machine) and ``terrain_runs.md`` (the table of ``docs/terrain.md``). Runs are independent and go to
 a process pool; the numbers do not depend on the number of workers (each walk is deterministic),
 only the wall times do. About 25 s of wall time per walk on one core.
@@ -13,13 +13,14 @@ only the wall times do. About 25 s of wall time per walk on one core.
 from __future__ import annotations
 
 import argparse
-import json
 import time
 import warnings
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
+
+from analysis.metric_defs import upgrade_keys
 
 #: (label, terrain name, terrain parameters): the paper's terrains and the rough ones past it.
 RUNS: tuple[tuple[str, str, dict[str, Any]], ...] = (
@@ -48,8 +49,8 @@ ROUGH_GENERATORS = ("convolution_sum",)
 def run_one(label: str, terrain: str, params: dict[str, Any], generator: str) -> dict[str, Any]:
     """One walk: its :func:`terrain_summary` plus ``label`` and the wall time [s]."""
     warnings.filterwarnings("ignore")
+    from analysis.terrain_walks import terrain_summary, terrain_walk
     from zmpbench.terrain import get_terrain
-    from zmpbench.terrain.walks import terrain_summary, terrain_walk
 
     t0 = time.perf_counter()
     res = terrain_walk(get_terrain(terrain, **params), generator)
@@ -72,7 +73,7 @@ def _result(s: dict[str, Any]) -> str:
         leg = why[3:].split(" target")[0].strip()
         why = f"IK stop, {leg}: {why.split('unreachable: ', 1)[1]}"
     verb = "fell" if s["fell"] else "stopped"
-    return f"{verb} at t = {s['time_of_fall']:.2f} s: {why}"
+    return f"{verb} at t = {s['time_of_fall_s']:.2f} s: {why}"
 
 
 def to_markdown(rows: Sequence[dict[str, Any]]) -> str:
@@ -85,24 +86,26 @@ def to_markdown(rows: Sequence[dict[str, Any]]) -> str:
     )
     lines = []
     for s in rows:
+        s = upgrade_keys(s, "walk")  # a summary of an older terrain_runs.json
         lines.append(
             f"| {s['generator']} | {s['label']} | {s['steps_completed']} / {s['steps_planned']} "
-            f"| {_result(s)} | {_pct(s['zmp_inside_fraction'])} / "
-            f"{_pct(s['zmp_inside_fraction_contact_ss'])} / "
-            f"{_pct(s['zmp_inside_fraction_projected'])} "
-            f"| {s['max_abs_jerk_x']:.1f} / {s['max_abs_jerk_y']:.1f} "
-            f"| {1e3 * s.get('zmp_vertical_error_max_m', 0.0):.2f} / "
-            f"{1e3 * s.get('zmp_vertical_error_rms_m', 0.0):.2f} | {s['wall_s']:.0f} |"
+            f"| {_result(s)} | {_pct(s['meas_zmp_inside_share_ss'])} / "
+            f"{_pct(s['meas_zmp_inside_share_ss_contact'])} / "
+            f"{_pct(s['meas_zmp_inside_share_ss_projected'])} "
+            f"| {s['meas_jerk_max_abs_x_m_s3']:.1f} / {s['meas_jerk_max_abs_y_m_s3']:.1f} "
+            f"| {1e3 * (s.get('zmp_vertical_error_max_m') or 0.0):.2f} / "
+            f"{1e3 * (s.get('zmp_vertical_error_rms_m') or 0.0):.2f} | {s['wall_s']:.0f} |"
         )
     return head + "\n".join(lines) + "\n"
 
 
 def write(doc: dict[str, Any], out: Path) -> None:
     """Write ``terrain_runs.json`` and ``terrain_runs.md`` into ``out`` (atomically)."""
+    from analysis.jsonio import write_json
     from analysis.tables import atomic_write_text
 
     out.mkdir(parents=True, exist_ok=True)
-    atomic_write_text(out / "terrain_runs.json", json.dumps(doc, indent=1) + "\n")
+    write_json(out / "terrain_runs.json", doc)
     rows = doc["runs"]
     md = (
         "# Terrain runs (`python -m analysis.terrain_runs`)\n\n"

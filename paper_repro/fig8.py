@@ -70,9 +70,9 @@ def main(argv: Sequence[str] | None = None) -> list[Path]:
         axes[1].set_xlim(0.0, float(t[-1]) if t.size else 1.0)
         axes[0].text(
             0.99, 0.03,
-            f"single support: measured ZMP inside the sole {100 * (s['zmp_inside_fraction'] or 0):.1f} % "
-            f"of the time (min margin {1e3 * (s['zmp_margin_min_ss_m'] or float('nan')):.1f} mm)\n"
-            f"RMS error x {1e3 * s['zmp_error_rms_x_m']:.1f} mm, y {1e3 * s['zmp_error_rms_y_m']:.1f} mm",
+            f"single support: measured ZMP inside the sole {100 * (s['meas_zmp_inside_share_ss'] or 0):.1f} % "
+            f"of the time (min margin {1e3 * (s['meas_zmp_margin_min_ss_m'] or float('nan')):.1f} mm)\n"
+            f"RMS error x {1e3 * s['meas_zmp_error_rms_x_m']:.1f} mm, y {1e3 * s['meas_zmp_error_rms_y_m']:.1f} mm",
             transform=axes[0].transAxes, ha="right", va="bottom", fontsize=7.5,
             bbox={"facecolor": "white", "edgecolor": "0.8", "alpha": 0.9},
         )  # fmt: skip
@@ -87,9 +87,8 @@ def main(argv: Sequence[str] | None = None) -> list[Path]:
     data["series"] = {
         "decimation": f"every {JSON_EVERY} physics steps",
         "time_s": np.round(t[k], 6).tolist(),
-        "zmp_measured_m": [
-            [None if not np.isfinite(v) else round(float(v), 6) for v in row] for row in res.zmp[k]
-        ],
+        # a sample without contact is NaN: null in the JSON (analysis.jsonio)
+        "zmp_measured_m": [[round(float(v), 6) for v in row] for row in res.zmp[k]],
         "zmp_reference_m": np.round(ref[k], 6).tolist(),
         "bounds_x_m": np.round(bounds[k, 0], 6).tolist(),
         "bounds_y_m": np.round(bounds[k, 1], 6).tolist(),
