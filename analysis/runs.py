@@ -291,30 +291,10 @@ class PlanSettings:
         }
 
 
-@dataclass(frozen=True)
-class SimSettings:
-    """Settings of a sim-mode run (passed to :func:`zmpbench.sim.simulate_walk`).
-
-    Attributes:
-        physics_dt: PyBullet step [s], > 0. swing_height: swing-foot clearance [m], > 0.
-        sensor_noise_n: standard deviation of the force-sensor noise [N], >= 0 (seeded by the
-            run's seed).
-    """
-
-    physics_dt: float = 0.001
-    swing_height: float = 0.02
-    sensor_noise_n: float = 0.0
-
-    def __post_init__(self) -> None:
-        for name in ("physics_dt", "swing_height"):
-            object.__setattr__(
-                self, name, positive(f"sim.{name}", getattr(self, name), ParameterError)
-            )
-        object.__setattr__(
-            self,
-            "sensor_noise_n",
-            non_negative("sim.sensor_noise_n", self.sensor_noise_n, ParameterError),
-        )
+#: Settings of a sim-mode run: the walk's :class:`~zmpbench.sim.settings.WalkSettings` (any
+#: setting, by dotted path: ``sim.swing.height``, ``sim.feedback.mode``; the flat names
+#: ``sim.physics_dt``, ``sim.swing_height``, ``sim.sensor_noise_n`` of earlier versions still work).
+SimSettings = WalkSettings
 
 
 @cache
@@ -342,7 +322,8 @@ class RunSpec:
             :meth:`make`, which takes a mapping).
         terrain: a name from :func:`known_terrains`. terrain_params: sorted (name, value) pairs.
         plan: the walk. mode: ``"model"`` or ``"sim"``. seed: the run's seed (sensor noise).
-        sim: simulation settings (used in sim mode only; not part of a model-mode key).
+        sim: the walk's settings (:class:`~zmpbench.sim.settings.WalkSettings`; used in sim mode
+            only; its key and identity record only the settings that differ from the defaults).
     """
 
     generator: str
@@ -401,7 +382,7 @@ class RunSpec:
             "seed": self.seed,
         }
         if self.mode == "sim":
-            out["sim"] = dataclasses.asdict(self.sim)
+            out["sim"] = {k: _plain(v) for k, v in self.sim.changes().items()}
         return out
 
     @property
@@ -424,8 +405,8 @@ class RunSpec:
             if k != "shape":
                 out[f"plan.{k}"] = v
         if self.mode == "sim":
-            for k, v in dataclasses.asdict(self.sim).items():
-                out[f"sim.{k}"] = v
+            for k, v in self.sim.changes().items():
+                out[f"sim.{k}"] = _plain(v)
         for k, v in self.terrain_params:
             out[f"terrain.{k}"] = v
         return out
@@ -491,34 +472,23 @@ def _run_model(spec: RunSpec) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
 
 
 def _run_sim(spec: RunSpec, gui: bool = False) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
-    import inspect
-
     from analysis.walk_metrics import reference_zmp, walk_summary
     from zmpbench.sim import simulate_walk
 
     plan = build_plan(spec)
-    kwargs: dict[str, Any] = {
-        "generator_dt": spec.plan.dt,
-        "physics_dt": spec.sim.physics_dt,
-        "swing_height": spec.sim.swing_height,
-        "sensor_noise_n": spec.sim.sensor_noise_n,
-        "seed": spec.seed,
-        "com_height": spec.plan.height(),
-        "reference_shape": spec.plan.shape,
-    }
-    accepted = inspect.signature(simulate_walk).parameters
+    settings = spec.sim.replace(
+        {
+            "timing.generator_dt": spec.plan.dt,
+            "disturbances.seed": spec.seed,
+            "com_height.height": spec.plan.height(),
+            "reference_shape": spec.plan.shape,
+        }
+    )
+    kwargs: dict[str, Any] = {"settings": settings, "gui": gui}
     if spec.terrain != "flat" or spec.terrain_params:
         from zmpbench.terrain import get_terrain
 
-        if "terrain" not in accepted:
-            raise ParameterError(
-                "terrain", spec.terrain, "flat in sim mode", "simulate_walk has no terrain= yet"
-            )
         kwargs["terrain"] = get_terrain(spec.terrain, **dict(spec.terrain_params))
-    if gui:
-        if "gui" not in accepted:
-            raise ParameterError("--gui", True, "a simulation with a GUI mode", "not available yet")
-        kwargs["gui"] = True
     res = simulate_walk(plan, spec.generator, dict(spec.params), **kwargs)
     w = walk_summary(res, jerk_bound=spec.plan.max_jerk)
     status = "fell" if res.fell else ("walked" if res.completed else "stopped")
@@ -580,3 +550,14 @@ def execute(spec: RunSpec) -> dict[str, Any]:
 def all_generators() -> list[str]:
     """Every registered generator (the default of ``compare`` and ``sweep``)."""
     return list_generators()
+
+
+def _plain(value: Any) -> Any:
+    """A setting's value as JSON data (tuples as lists, dataclasses as mappings)."""
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return _plain(dataclasses.asdict(value))
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    return value

@@ -453,6 +453,27 @@ class WalkSettings:
                 out.append(f.name)
         return tuple(out)
 
+    @classmethod
+    def types(cls) -> dict[str, Any]:
+        """Every setting's dotted path and its type (for parsing command-line values)."""
+        import typing
+
+        out: dict[str, Any] = {}
+        hints = typing.get_type_hints(cls)
+        for f in dataclasses.fields(cls):
+            if f.name in _PARTS:
+                part = typing.get_type_hints(_PARTS[f.name])
+                out.update({f"{f.name}.{k}": v for k, v in part.items()})
+            else:
+                out[f.name] = hints[f.name]
+        return out
+
+    def changes(self) -> dict[str, Any]:
+        """The settings that differ from the defaults, by dotted path (what a run's key and
+        identity columns record, so that adding a setting changes no existing key)."""
+        default = WalkSettings()
+        return {p: self.get(p) for p in self.paths() if self.get(p) != default.get(p)}
+
     def get(self, path: str) -> Any:
         """The value at a dotted (or flat, :data:`FLAT_NAMES`) path."""
         path = _resolve(path)
