@@ -65,6 +65,22 @@ class CoMStates:
     com_height: np.ndarray | None = None
     footsteps: tuple | None = None
 
+    @classmethod
+    def concatenate(cls, parts: list[CoMStates]) -> CoMStates:
+        """The samples of ``parts`` one after the other (e.g. a session's ticks); ``com_height``
+        concatenated when every part has one, ``footsteps`` those of the last part."""
+        if not parts:
+            raise ValueError("no CoMStates to concatenate")
+        heights = [p.com_height for p in parts]
+        return cls(
+            *(np.concatenate([getattr(p, f) for p in parts]) for f in _STATE_FIELDS),
+            com_height=None if any(h is None for h in heights) else np.concatenate(heights),
+            footsteps=parts[-1].footsteps,
+        )
+
+
+_STATE_FIELDS = ("com", "com_velocity", "com_acceleration", "com_jerk", "zmp")
+
 
 @dataclasses.dataclass(frozen=True)
 class Capabilities:
@@ -112,6 +128,15 @@ class CoMState:
             if arr.shape != (2,) or not np.all(np.isfinite(arr)):
                 raise ParameterError(f"CoMState.{name}", v, "two finite numbers (x, y)")
             object.__setattr__(self, name, arr)
+
+
+def checked_state(state: Any) -> CoMState:
+    """A measured state a session step received, checked again (a :class:`CoMState`'s arrays can
+    be changed after it was made): a new :class:`CoMState` of finite (2,) arrays, else
+    :class:`~zmpbench.errors.ParameterError`."""
+    if not isinstance(state, CoMState):
+        raise ParameterError("state", state, "a CoMState (or None: the session's own state)")
+    return CoMState(state.position, state.velocity, state.acceleration)
 
 
 class GeneratorSession(ABC):
