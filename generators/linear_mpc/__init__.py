@@ -30,25 +30,37 @@ from the previous primal and dual solutions shifted by one period. Longer horizo
 solver name (through ``qpsolvers.solve_qp``), use the sparse form with the states as variables
 and the dynamics as equality rows (:class:`_SparseQP`), warm-started the same way.
 
+**Tick interface and re-planning.** ``capabilities`` has ``online`` and ``replans_from_state``:
+:meth:`LinearMPC.session` returns an :class:`~.session.MPCSession` whose ticks are MPC periods
+(``period_samples = m = T / dt``); ``step(k)`` solves one QP (warm-started as above) and returns
+the rows ``k .. k + m - 1``. :meth:`LinearMPC.compute` is that session stepped from ``k = 0``
+with no measured state. *Re-planning from the measured state* means that the QP at ``k`` starts
+from the measured ``X_k = (x, x', x'')`` per axis instead of the session's prediction; a robot
+measures no CoM acceleration, so with ``acceleration=None`` the session's own predicted
+acceleration (the one its jerks produced) is used. The reference, the polygons, the jerk applied
+last (``u_{k-1}`` of the jerk-rate cost) and the warm start stay the session's own. This is
+Wieber 2006's closed loop: a perturbation is a jump of the state the next QP starts from, and
+the constraints keep the executed ZMP in the polygons from that state on while a feasible plan
+exists (else a :class:`~zmpbench.errors.SolverError`).
+
 The package follows qpmpc's split: :mod:`.problem` (parameters, prediction matrices, cost),
 :mod:`.qp` (what both QP forms share: polygon rows, warm-start shift), :mod:`.condensed` and
 :mod:`.sparse` (the two QP forms), :mod:`.solve` (OSQP or a qpsolvers backend, failures as
-:class:`~zmpbench.errors.SolverError`).
+:class:`~zmpbench.errors.SolverError`), :mod:`.session` (the receding horizon, tick by tick).
 """
 
 from __future__ import annotations
 
-import numpy as np
-
 from zmpbench.lipm import LIPM
 from zmpbench.reference import ZmpReference
-from zmpbench.registry import CoMStates, PatternGenerator
+from zmpbench.registry import Capabilities, CoMStates, PatternGenerator
 
 from .condensed import _CondensedQP
-from .problem import NAME, MPCSetup, Params, build_setup, check_prepared, gradient
+from .problem import NAME, MPCSetup, Params, build_setup, check_prepared
 from .problem import _prediction as _prediction
 from .qp import distinct_directions, support_bounds
 from .qp import padded_halfspaces as padded_halfspaces
+from .session import MPCSession
 from .solve import OSQP_SETTINGS as OSQP_SETTINGS
 from .solve import SPARSE_OSQP_SETTINGS as SPARSE_OSQP_SETTINGS
 from .solve import solver_names
@@ -72,49 +84,25 @@ class LinearMPC(PatternGenerator):
 
     name = NAME
     Params = Params
+    capabilities = Capabilities(online=True, replans_from_state=True)
 
     def setup(self, model: LIPM, dt: float) -> MPCSetup:
         """Prediction matrices, cost and its closed-form gain for ``model`` and period ``dt``."""
         return build_setup(self.params, model, dt)
 
-    def compute(self, reference: ZmpReference, model: LIPM, prepared: MPCSetup) -> CoMStates:
-        """Run the receding horizon over the whole reference (tick by tick in either mode)."""
+    def session(self, reference: ZmpReference, model: LIPM, prepared: MPCSetup) -> MPCSession:
+        """A tick-by-tick session over ``reference``: one QP per MPC period (:class:`MPCSession`);
+        a step with a measured state re-plans from it (module docstring)."""
         s = check_prepared(prepared, reference, model)
-        n, m, N = len(reference), s.m, self.params.horizon
-        zref = np.asarray(reference.zmp, dtype=float)
         qp = _polygon_qp(self.params, s, reference) if self.params.constraints else None
-        Apow = np.empty((m + 1, 3, 3))
-        Bsum = np.empty((m + 1, 3))
-        Apow[0], Bsum[0] = np.eye(3), 0.0
-        for ell in range(1, m + 1):
-            Apow[ell] = s.fine.A @ Apow[ell - 1]
-            Bsum[ell] = s.fine.A @ Bsum[ell - 1] + s.fine.B[:, 0]
-        X = np.zeros((3, 2))
-        X[0] = reference.start
-        u_prev = np.zeros(2)
-        Xs = np.empty((n, 3, 2))
-        us = np.empty((n, 2))
-        steps = np.arange(1, N + 1) * m
-        for k in range(0, n, m):
-            r_idx = np.minimum(k + steps, n - 1)  # the final standing value beyond the end
-            r = zref[r_idx]  # (N, 2)
-            if qp is None:
-                u = s.K0 @ gradient(s, X, u_prev, r)  # closed-form minimiser's first jerk, (2,)
-            else:
-                u = qp.solve(k, X, u_prev, r)
-            L = min(m, n - k)  # the period's samples: X_{k+l} = A^l X + (sum A^i B) u
-            Xs[k : k + L] = Apow[:L] @ X + Bsum[:L, :, None] * u[None, None, :]
-            us[k : k + L] = u
-            X = Apow[m] @ X + Bsum[m][:, None] * u[None, :]
-            u_prev = u
-        C = s.fine.C[0]
-        return CoMStates(
-            com=Xs[:, 0, :].copy(),
-            com_velocity=Xs[:, 1, :].copy(),
-            com_acceleration=Xs[:, 2, :].copy(),
-            com_jerk=us,
-            zmp=np.einsum("j,njd->nd", C, Xs),
-        )
+        return MPCSession(self.params, s, reference, qp)
+
+    def compute(self, reference: ZmpReference, model: LIPM, prepared: MPCSetup) -> CoMStates:
+        """Run the receding horizon over the whole reference: a session stepped with no
+        measured state (tick by tick in either mode)."""
+        session = self.session(reference, model, prepared)
+        m = session.period_samples
+        return CoMStates.concatenate([session.step(k) for k in range(0, len(reference), m)])
 
 
 __all__ = [
