@@ -26,6 +26,22 @@ the robot stands; it equals Kajita's printed law when the initial rest is at lea
 time. This is the exact optimum of the cost above from the start, and the law that
 :mod:`generators.linear_mpc` with ``constraints=False`` reproduces. After the reference's last
 sample the preview sees the final (standing) value.
+
+**Tick interface and re-planning.** ``capabilities`` has ``online`` and ``replans_from_state``:
+:meth:`PreviewControl.session` returns a :class:`PreviewSession`, Katayama's incremental law one
+sample per tick (``period_samples = 1``); :meth:`PreviewControl.compute_online` is that session
+stepped from ``k = 0`` with no measured state. *Re-planning from the measured state* means that
+the law at ``k`` uses the measured ``X[k] = (x, x', x'')`` (the session's own predicted
+acceleration when the measurement has none) in place of the model's, in both the ZMP error
+``e[k] = C X[k] - p_ref[k]`` and the increment ``dx[k] = X[k] - X[k-1]``. ``X[k-1]`` is the state
+the law used at the previous tick (measured or predicted), and the summed jerk ``u[k-1]``, which
+carries the integral of the ZMP error, is kept. Then the incremental law is exactly the summed law
+above evaluated on the states the controller actually saw: its integral term accumulates the
+measured ZMP errors, which is the servo's integral action (Katayama et al. 1985; the loop Kajita
+2003 closes), and a re-plan from the state the model predicted changes nothing. Resetting
+``X[k-1]`` to the measured state instead (``dx = 0`` at a re-plan) would leave a permanent
+``-G_x (X_measured - X[k-1])`` in ``u`` at every re-plan, an offset the integral must then work
+off. A restart at another sample keeps the same memory (``u``, the last state used).
 """
 
 from __future__ import annotations
@@ -40,11 +56,18 @@ import scipy.linalg
 import scipy.linalg.lapack
 import scipy.signal
 
-from zmpbench.checks import as_float
+from zmpbench.checks import as_float, integer
 from zmpbench.errors import ParameterError, ValidationError
 from zmpbench.lipm import LIPM, CartTable
 from zmpbench.reference import ZmpReference
-from zmpbench.registry import CoMStates, PatternGenerator
+from zmpbench.registry import (
+    Capabilities,
+    CoMState,
+    CoMStates,
+    GeneratorSession,
+    PatternGenerator,
+    checked_state,
+)
 
 NAME = "preview_control"
 
@@ -222,11 +245,68 @@ def _states(g: PreviewGains, X: np.ndarray, u: np.ndarray, p0: np.ndarray) -> Co
     )
 
 
+class PreviewSession(GeneratorSession):
+    """Katayama's incremental law over one reference, one sample per tick (module docstring).
+
+    The state is kept relative to ``reference.start`` (as :meth:`PreviewControl.compute_online`
+    always did): a measured position is shifted by it, so the first row's CoM is the measured
+    position up to a rounding (exactly when it is the position the session predicted).
+    """
+
+    period_samples = 1
+
+    def __init__(self, gains: PreviewGains, reference: ZmpReference) -> None:
+        self.g = gains
+        self.n = len(reference)
+        self.pr = _padded(reference, gains.n_preview)
+        self.dpr = np.diff(
+            self.pr, axis=0, prepend=self.pr[:1]
+        )  # dp_ref[k] = p_ref[k] - p_ref[k-1]
+        self.p0 = reference.start
+        self.X = np.zeros((3, 2))  # state at sample next_k, relative to the start
+        self.X_prev = self.X.copy()  # the state the law used at the previous tick
+        self.u = np.zeros(2)  # the summed jerk u[k-1] (it carries the integral term)
+        self.next_k = 0
+
+    def step(self, k: int, state: CoMState | None = None) -> CoMStates:
+        """The CoM state of sample ``k`` and the jerk of Katayama's law there.
+
+        ``state`` given: ``X[k]`` is the measured state (re-plan; ``k`` may be any sample);
+        else the session's prediction, and ``k`` must be the next sample.
+        """
+        k = integer(f"{NAME}.session.k", k, 0, self.n - 1, error=ParameterError)
+        if state is None:
+            if k != self.next_k:
+                raise ParameterError(
+                    f"{NAME}.session.k",
+                    k,
+                    f"the next sample {self.next_k}, or a measured state to re-plan from",
+                )
+            X = self.X
+        else:
+            st = checked_state(state)
+            acc = self.X[2] if st.acceleration is None else st.acceleration
+            # position - start, written so that a re-plan from the position this session
+            # predicted (X[0] + start) gives its own X[0] back exactly.
+            x = self.X[0] + (st.position - (self.X[0] + self.p0))
+            X = np.vstack([x, st.velocity, acc])
+        g, N = self.g, self.g.n_preview
+        A, B, C = g.model.A, g.model.B, g.model.C
+        e = C[0] @ X - self.pr[k]
+        du = -g.G_i * e - g.G_x[0] @ (X - self.X_prev) - g.G_p @ self.dpr[k + 1 : k + 1 + N]
+        u = self.u + du
+        self.X_prev, self.u = X, u
+        self.X = A @ X + B @ u[None, :]
+        self.next_k = k + 1
+        return _states(g, X[None], u[None], self.p0)
+
+
 class PreviewControl(PatternGenerator):
     """Kajita et al. 2003 ZMP preview control; see the module docstring for the law and signs."""
 
     name = NAME
     Params = Params
+    capabilities = Capabilities(online=True, replans_from_state=True)
 
     def setup(self, model: LIPM, dt: float) -> PreviewGains:
         """Solve the DARE and compute the gains (:class:`PreviewGains`) for ``model`` and ``dt``."""
@@ -281,26 +361,16 @@ class PreviewControl(PatternGenerator):
             zmp=(zmp + p0[:, None]).T,
         )
 
+    def session(
+        self, reference: ZmpReference, model: LIPM, prepared: PreviewGains
+    ) -> PreviewSession:
+        """Katayama's incremental law tick by tick (:class:`PreviewSession`); a step with a
+        measured state re-plans from it (module docstring)."""
+        return PreviewSession(_check_prepared(prepared, reference, model), reference)
+
     def compute_online(
         self, reference: ZmpReference, model: LIPM, prepared: PreviewGains
     ) -> CoMStates:
-        """Tick by tick, as a controller runs it: Katayama's incremental law, then the plant."""
-        g = _check_prepared(prepared, reference, model)
-        n, N = len(reference), g.n_preview
-        pr = _padded(reference, N)
-        dpr = np.diff(pr, axis=0, prepend=pr[:1])  # dp_ref[k] = p_ref[k] - p_ref[k-1]
-        A, B, C = g.model.A, g.model.B, g.model.C
-        Gx, Gp = g.G_x[0], g.G_p
-        X = np.zeros((3, 2))
-        X_prev = X.copy()
-        u = np.zeros(2)
-        Xs = np.empty((n, 3, 2))
-        us = np.empty((n, 2))
-        for k in range(n):
-            e = C[0] @ X - pr[k]
-            du = -g.G_i * e - Gx @ (X - X_prev) - Gp @ dpr[k + 1 : k + 1 + N]
-            u = u + du
-            Xs[k], us[k] = X, u
-            X_prev = X
-            X = A @ X + B @ u[None, :]
-        return _states(g, Xs, us, reference.start)
+        """Tick by tick, as a controller runs it: a session stepped with no measured state."""
+        session = self.session(reference, model, prepared)
+        return CoMStates.concatenate([session.step(k) for k in range(len(reference))])
