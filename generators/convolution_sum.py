@@ -29,6 +29,16 @@ values, ``reference.start`` before the first sample and ``reference.end`` after 
 anti-causal first-order recursion (``scipy.signal.lfilter`` forward and backward), O(1) work per
 sample, with the ``r^(N+1)``-delayed term subtracted so that it reproduces the *truncated* sum.
 Both have a tick-by-tick :meth:`~ConvolutionSum.compute_online`.
+
+**Tick interface.** Eq. 4 is computed ahead of time: the CoM at sample ``k`` is the reference
+filtered ``N`` samples either side, not the continuation of a CoM state, so *re-planning from the
+measured state* has no meaning for it (``capabilities.replans_from_state`` is False; a session
+step with a state raises :class:`~zmpbench.errors.CapabilityError`, and the walking controller
+walks it open loop, reading the plan). The online forms make a session cheap, so
+``capabilities.online`` is True: :meth:`ConvolutionSum.session` returns a
+:class:`ConvolutionSession`, one sample per tick, which reads the reference ``N + 3`` samples
+ahead (the CoM of the next three samples gives the central differences of sample ``k``);
+:meth:`~ConvolutionSum.compute_online` is the same filter run over the whole reference.
 """
 
 from __future__ import annotations
@@ -40,11 +50,11 @@ from typing import Any
 import numpy as np
 from scipy.signal import fftconvolve, lfilter
 
-from zmpbench.checks import positive
-from zmpbench.errors import ParameterError, ValidationError
+from zmpbench.checks import integer, positive
+from zmpbench.errors import CapabilityError, ParameterError, ValidationError
 from zmpbench.lipm import LIPM, derivatives_from_positions
 from zmpbench.reference import ZmpReference
-from zmpbench.registry import CoMStates, PatternGenerator
+from zmpbench.registry import Capabilities, CoMState, CoMStates, GeneratorSession, PatternGenerator
 
 #: Kernel kinds accepted by ``kernel=``.
 KERNELS: tuple[str, ...] = ("discrete", "continuous")
@@ -373,6 +383,75 @@ class OnlineRecursiveSum:
         return self._c * (causal + anti - p)
 
 
+# -- the tick interface ------------------------------------------------------------------------
+
+
+class ConvolutionSession(GeneratorSession):
+    """One walk of a convolution sum, one sample per tick, with no measured state (module docs).
+
+    The online filter (:class:`OnlineDirectSum` or :class:`OnlineRecursiveSum`) is fed the first
+    N reference samples at creation, then sample ``j + N`` for the CoM of sample ``j``, the
+    standing ``reference.end`` beyond the reference. A step at ``k`` runs the filter to sample
+    ``k + 3`` and takes the derivatives of sample ``k`` from the CoM of samples ``k - 3 .. k + 3``
+    by :func:`~zmpbench.lipm.derivatives_from_positions` (the same arithmetic as over the whole
+    walk: its central differences at ``k`` read at most ``k +- 2``).
+    """
+
+    period_samples = 1
+
+    def __init__(
+        self,
+        name: str,
+        online: type,
+        kern: ConvolutionKernel,
+        reference: ZmpReference,
+        model: LIPM,
+    ) -> None:
+        self.name, self.model, self.dt = name, model, reference.dt
+        self.n_half, self.n = kern.half_width, len(reference)
+        self.zmp = np.asarray(reference.zmp)
+        self.end = np.asarray(reference.end, dtype=float)
+        self.filt = online(kern, reference.start)
+        for j in range(min(self.n_half, self.n)):
+            self.filt.push(self.zmp[j])
+        for _ in range(self.n, self.n_half):  # reference shorter than the lookahead
+            self.filt.push(self.end)
+        self.com = np.empty((self.n, self.zmp.shape[1]))
+        self.filled = 0  # CoM known on samples 0 .. filled - 1
+        self.next_k = 0
+
+    def advance(self, last: int) -> None:
+        """Run the filter until the CoM of sample ``min(last, n - 1)`` is known."""
+        for k in range(self.filled, min(last, self.n - 1) + 1):
+            j = k + self.n_half
+            self.com[k] = self.filt.step(self.zmp[j] if j < self.n else self.end)
+        self.filled = max(self.filled, min(last, self.n - 1) + 1)
+
+    def step(self, k: int, state: CoMState | None = None) -> CoMStates:
+        """The CoM state of sample ``k`` (the next sample); a measured ``state`` is refused."""
+        if state is not None:
+            raise CapabilityError(
+                self.name,
+                "replans_from_state",
+                "Eq. 4 filters the reference ahead of time; it has no state to re-plan from",
+            )
+        k = integer(f"{self.name}.session.k", k, 0, self.n - 1, error=ParameterError)
+        if k != self.next_k:
+            raise ParameterError(f"{self.name}.session.k", k, f"the next sample {self.next_k}")
+        self.advance(k + 3)
+        lo, hi = max(0, k - 3), min(self.n, k + 4)
+        window = _states(self.com[lo:hi], self.dt, self.model)
+        i = k - lo
+        self.next_k = k + 1
+        return CoMStates(
+            com=window.com[i : i + 1].copy(),
+            com_velocity=window.com_velocity[i : i + 1],
+            com_acceleration=window.com_acceleration[i : i + 1],
+            com_jerk=window.com_jerk[i : i + 1],
+            zmp=window.zmp[i : i + 1],
+        )
+
+
 # -- the generators ----------------------------------------------------------------------------
 
 
@@ -388,6 +467,7 @@ class ConvolutionSum(PatternGenerator):
 
     name = "convolution_sum"
     Params = ConvolutionSumParams
+    capabilities = Capabilities(online=True, replans_from_state=False)
 
     def setup(self, model: LIPM, dt: float) -> ConvolutionKernel:
         """The truncated, renormalised kernel for ``model`` at period ``dt`` [s]."""
@@ -412,6 +492,14 @@ class ConvolutionSum(PatternGenerator):
         padded = pad_reference(reference.zmp, reference.start, reference.end, prepared.half_width)
         return _states(self._convolve(padded, prepared), reference.dt, model)
 
+    def session(
+        self, reference: ZmpReference, model: LIPM, prepared: ConvolutionKernel
+    ) -> ConvolutionSession:
+        """One sample per tick with the online filter (:class:`ConvolutionSession`); open loop:
+        a step with a measured state raises :class:`~zmpbench.errors.CapabilityError`."""
+        _check_prepared(reference, prepared)
+        return ConvolutionSession(self.name, self._online, prepared, reference, model)
+
     def compute_online(
         self, reference: ZmpReference, model: LIPM, prepared: ConvolutionKernel
     ) -> CoMStates:
@@ -419,20 +507,11 @@ class ConvolutionSum(PatternGenerator):
 
         The first N samples are fed before tick 0; samples past the end are the standing
         ``reference.end``. Derivatives are central differences of the CoM samples afterwards.
+        It is the filter of :meth:`session` run over the whole reference.
         """
-        _check_prepared(reference, prepared)
-        n_half, zmp, n = prepared.half_width, np.asarray(reference.zmp), len(reference)
-        end = np.asarray(reference.end, dtype=float)
-        filt = self._online(prepared, reference.start)
-        for j in range(min(n_half, n)):
-            filt.push(zmp[j])
-        for _ in range(n, n_half):  # reference shorter than the lookahead
-            filt.push(end)
-        com = np.empty((n, zmp.shape[1]))
-        for k in range(n):
-            j = k + n_half
-            com[k] = filt.step(zmp[j] if j < n else end)
-        return _states(com, reference.dt, model)
+        session = self.session(reference, model, prepared)
+        session.advance(len(reference) - 1)
+        return _states(session.com, reference.dt, model)
 
 
 class RecursiveConvolutionSum(ConvolutionSum):
