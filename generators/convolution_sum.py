@@ -36,8 +36,8 @@ measured state* has no meaning for it (``capabilities.replans_from_state`` is Fa
 step with a state raises :class:`~zmpbench.errors.CapabilityError`, and the walking controller
 walks it open loop, reading the plan). The online forms make a session cheap, so
 ``capabilities.online`` is True: :meth:`ConvolutionSum.session` returns a
-:class:`ConvolutionSession`, one sample per tick, which reads the reference ``N + 3`` samples
-ahead (the CoM of the next three samples gives the central differences of sample ``k``);
+:class:`ConvolutionSession`, one sample per tick, which reads the reference ``N + 2`` samples
+ahead (the CoM two samples on gives the central differences of sample ``k``);
 :meth:`~ConvolutionSum.compute_online` is the same filter run over the whole reference.
 """
 
@@ -392,9 +392,9 @@ class ConvolutionSession(GeneratorSession):
     The online filter (:class:`OnlineDirectSum` or :class:`OnlineRecursiveSum`) is fed the first
     N reference samples at creation, then sample ``j + N`` for the CoM of sample ``j``, the
     standing ``reference.end`` beyond the reference. A step at ``k`` runs the filter to sample
-    ``k + 3`` and takes the derivatives of sample ``k`` from the CoM of samples ``k - 3 .. k + 3``
-    by :func:`~zmpbench.lipm.derivatives_from_positions` (the same arithmetic as over the whole
-    walk: its central differences at ``k`` read at most ``k +- 2``).
+    ``k + 2`` and takes the derivatives of sample ``k`` from the CoM of samples ``k - 2 .. k + 2``
+    by :func:`~zmpbench.lipm.derivatives_from_positions`: the same arithmetic as over the whole
+    walk, whose jerk at ``k`` reads the accelerations at ``k +- 1``, i.e. the CoM at ``k +- 2``.
     """
 
     period_samples = 1
@@ -438,8 +438,8 @@ class ConvolutionSession(GeneratorSession):
         k = integer(f"{self.name}.session.k", k, 0, self.n - 1, error=ParameterError)
         if k != self.next_k:
             raise ParameterError(f"{self.name}.session.k", k, f"the next sample {self.next_k}")
-        self.advance(k + 3)
-        lo, hi = max(0, k - 3), min(self.n, k + 4)
+        self.advance(k + 2)
+        lo, hi = max(0, k - 2), min(self.n, k + 3)
         window = _states(self.com[lo:hi], self.dt, self.model)
         i = k - lo
         self.next_k = k + 1
