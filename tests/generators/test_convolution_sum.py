@@ -295,6 +295,30 @@ def test_online_equals_offline_edge_cases(name, truncation):
     np.testing.assert_allclose(on.com, off.com, rtol=0, atol=1e-12)
 
 
+@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize(("truncation", "n"), [(1, 120), (2, 120), (500, 120), (1, 3), (3, 4)])
+def test_session_ticks_equal_compute_online_at_the_edges(name, truncation, n):
+    """One tick at a time, every row (CoM, central-difference derivatives, model ZMP) is
+    compute_online's bit for bit: at the walk's first and last two samples (one-sided
+    differences), with short kernels, a lookahead longer than the reference (N = 500 > n) and
+    references of 3 and 4 samples; a step with a state is a CapabilityError, ticks run in
+    order."""
+    rng = np.random.default_rng(7)
+    ref = ZmpReference.from_samples(np.cumsum(rng.normal(0, 0.01, (n, 2)), axis=0), 0.02)
+    gen, model = zmpbench.get_generator(name, truncation=truncation), LIPM(0.25)
+    prep = gen.setup(model, ref.dt)
+    session = gen.session(ref, model, prep)
+    ticks = zmpbench.CoMStates.concatenate([session.step(k) for k in range(n)])
+    on = gen.compute_online(ref, model, prep)
+    for f in ("com", "com_velocity", "com_acceleration", "com_jerk", "zmp"):
+        np.testing.assert_array_equal(getattr(ticks, f), getattr(on, f), err_msg=f)
+    state = zmpbench.CoMState(ref.start, [0.0, 0.0])
+    with pytest.raises(zmpbench.CapabilityError, match="replans_from_state"):
+        gen.session(ref, model, prep).step(0, state)
+    with pytest.raises(ParameterError):
+        gen.session(ref, model, prep).step(1)
+
+
 # -- bad input ---------------------------------------------------------------------------------
 
 

@@ -231,3 +231,73 @@ def test_turning_walk_uses_per_edge_rows_and_stays_in_polygon():
     assert len(dirs) > 2 * max(a.shape[0] for a, _ in hs)  # the fallback is what runs
     tr = LinearMPC(zmp_weight=1e4).generate(ref, LIPM(H))
     assert _margins(tr).min() > -1e-5
+
+
+@pytest.mark.parametrize(
+    "params",
+    [
+        {"zmp_weight": 100.0},  # condensed, constraints active
+        {"zmp_weight": 100.0, "horizon": 40},  # sparse OSQP
+        {"zmp_weight": 100.0, "constraints": False},  # closed form
+        pytest.param(
+            {"zmp_weight": 100.0, "solver": "clarabel"},
+            marks=pytest.mark.skipif(
+                "clarabel" not in qpsolvers.available_solvers, reason="clarabel is not installed"
+            ),
+        ),
+    ],
+    ids=["condensed", "sparse", "closed-form", "clarabel"],
+)
+def test_session_replans_in_every_qp_form(params):
+    """In each QP form (and the closed form): compute() is the session stepped with no state,
+    bit for bit; a re-plan at a mid-walk tick from the plan's own state changes nothing, bit for
+    bit (the warm start and the last jerk are the session's own); from a state 5 mm off in y the
+    constrained forms keep the ZMP in the polygons on every later sample (1e-5 m), and the
+    unconstrained one leaves them (the constraints do the work), while the tick's first row is
+    the given state exactly."""
+    from zmpbench import CoMState, CoMStates
+
+    ref, model = _walk(0.05), LIPM(H)
+    gen = LinearMPC(**params)
+    prep = gen.setup(model, ref.dt)
+    n = len(ref)
+
+    def run(replan=None):
+        s = gen.session(ref, model, prep)
+        steps = [
+            s.step(k, replan[1] if replan and k == replan[0] else None) for k in range(0, n, 2)
+        ]
+        return CoMStates.concatenate(steps)
+
+    plan = run()
+    np.testing.assert_array_equal(plan.com, gen.compute(ref, model, prep).com)
+    k = 2 * (n // 4)
+    own = CoMState(plan.com[k], plan.com_velocity[k], plan.com_acceleration[k])
+    np.testing.assert_array_equal(run((k, own)).com_jerk, plan.com_jerk)
+    off = CoMState(plan.com[k] + [0.0, 0.005], plan.com_velocity[k], plan.com_acceleration[k])
+    tr = run((k, off))
+    np.testing.assert_array_equal(tr.com[k], off.position)
+    margin = np.array([polygon_margin(ref.polygon(j), tr.zmp[j])[0] for j in range(k, n)])
+    if params.get("constraints", True):
+        assert margin.min() > -1e-5
+    else:
+        assert margin.min() < -1e-3
+
+
+def test_session_ticks_run_in_order_unless_a_state_is_given():
+    """With no measured state the next tick must be the one after the last; with a state any
+    sample may start a tick (a restart), and a sample outside the reference is refused."""
+    from zmpbench import CoMState
+
+    ref, model = _walk(0.05), LIPM(H)
+    gen = LinearMPC()
+    s = gen.session(ref, model, gen.setup(model, ref.dt))
+    assert s.period_samples == 2
+    assert len(s.step(0).com) == 2
+    with pytest.raises(ParameterError, match="next tick's first sample 2"):
+        s.step(4)
+    restart = s.step(7, CoMState(ref.zmp[7], [0.0, 0.0]))
+    np.testing.assert_array_equal(restart.com[0], ref.zmp[7])
+    assert len(s.step(9).com) == 2
+    with pytest.raises(ParameterError):
+        s.step(len(ref), CoMState(ref.zmp[0], [0.0, 0.0]))
