@@ -274,6 +274,11 @@ class PreviewSession(GeneratorSession):
         ``state`` given: ``X[k]`` is the measured state (re-plan; ``k`` may be any sample);
         else the session's prediction, and ``k`` must be the next sample.
         """
+        X, u = self.tick(k, state)
+        return _states(self.g, X[None], u[None], self.p0)
+
+    def tick(self, k: int, state: CoMState | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`step`'s state ``X[k]`` (3, 2), relative to the start, and jerk ``u[k]`` (2,)."""
         k = integer(f"{NAME}.session.k", k, 0, self.n - 1, error=ParameterError)
         if state is None:
             if k != self.next_k:
@@ -298,7 +303,7 @@ class PreviewSession(GeneratorSession):
         self.X_prev, self.u = X, u
         self.X = A @ X + B @ u[None, :]
         self.next_k = k + 1
-        return _states(g, X[None], u[None], self.p0)
+        return X, u
 
 
 class PreviewControl(PatternGenerator):
@@ -371,6 +376,12 @@ class PreviewControl(PatternGenerator):
     def compute_online(
         self, reference: ZmpReference, model: LIPM, prepared: PreviewGains
     ) -> CoMStates:
-        """Tick by tick, as a controller runs it: a session stepped with no measured state."""
+        """Tick by tick, as a controller runs it: a session's law stepped with no measured state
+        (:meth:`PreviewSession.tick`; the CoM states assembled once, not per tick)."""
         session = self.session(reference, model, prepared)
-        return CoMStates.concatenate([session.step(k) for k in range(len(reference))])
+        n = len(reference)
+        Xs = np.empty((n, 3, 2))
+        us = np.empty((n, 2))
+        for k in range(n):
+            Xs[k], us[k] = session.tick(k)
+        return _states(session.g, Xs, us, reference.start)
