@@ -16,7 +16,10 @@ equals :meth:`PatternGenerator.compute` (tested for every online generator in th
 A generator that also sets ``capabilities.replans_from_state`` accepts a measured
 :class:`CoMState` at sample ``k`` and plans the tick from it: this is what the walking
 controller's ``feedback="replan"`` uses. Generators computed ahead of time (the acausal
-convolution sum) set neither flag and are walked open loop ("plan once, then read the plan").
+convolution sum) do not set ``replans_from_state`` and are walked open loop ("plan once, then
+read the plan"); one may still set ``online`` when reading its plan tick by tick is cheap (the
+convolution sums do), and then a step with a state raises
+:class:`~zmpbench.errors.CapabilityError`.
 
 :class:`Capabilities` are what the shared registry tests read instead of assuming that every
 generator tracks the reference: ``online``, ``replans_from_state``, ``chooses_footsteps`` (the
