@@ -61,6 +61,7 @@ from zmpbench.lipm import LIPM
 from zmpbench.plan import FootstepPlan
 from zmpbench.reference import PEAK_FACTORS, zmp_reference
 from zmpbench.registry import generator_class, get_generator, list_generators
+from zmpbench.sim.settings import WalkSettings
 
 MODES = ("model", "sim")
 SHAPES = tuple(PEAK_FACTORS)

@@ -60,7 +60,6 @@ RunFn = Callable[[RunSpec], tuple[dict[str, Any], dict[str, np.ndarray] | None]]
 
 # -- grids ----------------------------------------------------------------------------------------
 PLAN_FIELDS = {f.name: f.type for f in fields(PlanSettings)}
-SIM_FIELDS = {f.name: f.type for f in fields(SimSettings)}
 
 
 def _plan_types() -> dict[str, Any]:
@@ -70,15 +69,17 @@ def _plan_types() -> dict[str, Any]:
 
 
 def _sim_types() -> dict[str, Any]:
-    import typing
+    """Every walk setting by dotted path, and the flat names of earlier versions, with its type."""
+    from zmpbench.sim.settings import FLAT_NAMES
 
-    return typing.get_type_hints(SimSettings)
+    types = SimSettings.types()
+    return {**types, **{flat: types[path] for flat, path in FLAT_NAMES.items()}}
 
 
 def grid_keys_help() -> str:
     """One line naming what a grid axis may be."""
     return (
-        f"plan fields {sorted(PLAN_FIELDS)}; sim.{{{','.join(sorted(SIM_FIELDS))}}}; "
+        f"plan fields {sorted(PLAN_FIELDS)}; sim.<any walk setting by dotted path, e.g. sim.swing.height, sim.feedback.mode>; "
         "seed; param.NAME or param.GENERATOR.NAME; terrain.NAME"
     )
 
@@ -218,7 +219,7 @@ def grid_specs(
                     plan=run_plan,
                     mode=mode,
                     seed=run_seed,
-                    sim=replace(sim, **s_over) if s_over else sim,
+                    sim=sim.replace(s_over) if s_over else sim,
                 )
                 if validate and (run_plan, terrain) not in seen_plans:
                     seen_plans.add((run_plan, terrain))
