@@ -17,7 +17,8 @@ At every control tick (``timing.control_dt``, default every physics step):
 6. **act**: the leg servos' targets; pushes; one physics step.
 
 A fall ends the loop (the pelvis too low or tilted, a non-foot link on the ground), as does an IK
-target out of reach; both are results, recorded with their time and reason.
+target out of reach or a generator that cannot plan the tick (an infeasible QP); each is a result,
+recorded with its time and reason (``"ik: ..."``, ``"generator: ..."``).
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ from typing import Any
 
 import numpy as np
 
-from zmpbench.errors import CapabilityError, ParameterError
+from zmpbench.errors import CapabilityError, ParameterError, SolverError
 from zmpbench.frames import Frame
 from zmpbench.registry import CoMState
 from zmpbench.robots import UnreachableError
@@ -42,6 +43,14 @@ class OnlineTargets:
     """The CoM command and the leg angles computed during the walk (re-planning or a
     stabilizer), from the controller's plan, feet and pelvis rotations.
 
+    What the generator re-plans from is the tracking error, not the raw estimate: the commanded
+    CoM plus (the estimated CoM minus the robot model's CoM of the commanded pose). The fixed
+    CoM-pelvis offset of the paper's pelvis rule (Fig. 6) leaves the model CoM of the commanded pose
+    up to ~15 mm from the CoM command; fed the raw estimate, the MPC would try to remove that
+    bias within one period and its ZMP constraints become infeasible. The velocity is the
+    commanded one (``feedback.replan_velocity = "plan"``, the default) or the estimator's; the
+    acceleration the last commanded one (a robot measures none).
+
     The command between generator samples is the generator model's own motion: from sample ``j``
     with state (c, v, a) and jerk u, ``c + v t + a t^2/2 + u t^3/6`` (the cart-table models of
     preview control and the MPC hold the jerk over a sample). Before the first re-plan it is the
@@ -50,6 +59,7 @@ class OnlineTargets:
 
     def __init__(self, ctrl: Any, replan: bool) -> None:
         self.ctrl = ctrl
+        self.velocity_from_plan = ctrl.settings.feedback.replan_velocity == "plan"
         self.replan_enabled = replan
         traj = ctrl.trajectory
         self.dt = ctrl.generator_dt
@@ -95,9 +105,16 @@ class OnlineTargets:
             self._sessions[key] = (frame, ctrl.generator.session(ref, ctrl.model, self._prepared))
         frame, session = self._sessions[key]
         r2 = frame.rotation[:2, :2]
+        t = k * self.dt
+        measured = self.commanded(t)[:2] + (np.asarray(estimate.com[:2]) - self.pose_com(t)[:2])
         state = CoMState(
-            position=frame.xy_from_world(np.asarray(estimate.com[:2])[None, :])[0],
-            velocity=r2.T @ np.asarray(estimate.com_velocity[:2]),
+            position=frame.xy_from_world(measured[None, :])[0],
+            velocity=r2.T
+            @ (
+                self.rows["vel"][k]
+                if self.velocity_from_plan
+                else np.asarray(estimate.com_velocity[:2])
+            ),
             acceleration=r2.T @ self.rows["acc"][k],
         )
         out = session.step(k, state)
@@ -112,6 +129,23 @@ class OnlineTargets:
         self.replans += 1
         t0 = k * self.dt
         self._knot_q = {i: q for i, q in self._knot_q.items() if i * ctrl.ik_dt <= t0 + 1e-12}
+
+    def commanded(self, t: float) -> np.ndarray:
+        """The CoM command (3,) at ``t`` as the IK last solved it (the latest knot's)."""
+        return self.com_at(self.ctrl.ik_dt * math.floor(t / self.ctrl.ik_dt + 1e-9))
+
+    def pose_com(self, t: float) -> np.ndarray:
+        """The robot model's CoM (3,) of the pose commanded at the IK knot of ``t``: what the
+        estimator would see if the robot followed its joint targets exactly."""
+        ctrl = self.ctrl
+        i = min(int(math.floor(t / ctrl.ik_dt + 1e-9)), len(ctrl.all_knot_times) - 1)
+        q = self.knot_q(i, lambda _t, c: c)
+        rot = ctrl.all_knot_rots[i]
+        base = np.eye(4)
+        base[:3, :3] = rot
+        base[:3, 3] = self.com_at(float(ctrl.all_knot_times[i])) - rot @ ctrl.com_offset
+        pose = dict(ctrl.initial_pose, **dict(zip(ctrl.leg_joint_names, q, strict=True)))
+        return np.asarray(ctrl.robot.whole_body_com(pose, base), dtype=float)
 
     def com_at(self, t: float) -> np.ndarray:
         """The CoM command (3,) [m] at time ``t``."""
@@ -232,7 +266,11 @@ def run_loop(
                 if replan and k % gen_every == 0:
                     j = int(round(t_start / ctrl.generator_dt))
                     if j % period == 0 and j < targets.n:
-                        targets.replan(j, estimate)
+                        try:
+                            targets.replan(j, estimate)
+                        except (SolverError, UnreachableError) as exc:
+                            t_fall, reason, k_done = float(t_start), f"generator: {exc}", k
+                            break
                         if len(estimates) < 100000:
                             estimates.append(estimate)
                 try:

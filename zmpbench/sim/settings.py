@@ -284,15 +284,22 @@ class FeedbackSettings:
             changes nothing.
         velocity_filter: time constant [s] of the first-order filter on the estimated CoM
             velocity, in [0, 1] (0: the raw backward difference).
+        replan_velocity: the CoM velocity a re-plan starts from: ``"plan"`` (the commanded one;
+            only the position error is fed back) or ``"estimate"`` (the estimator's). Default
+            ``"plan"``: on the paper walk the kinematic velocity estimate jumps at the first
+            stance switch (119 against 58 mm/s planned, at 1.1 s) and the MPC re-planning from it
+            oscillates into an infeasible QP at 1.7 s; from the position error alone it walks.
     """
 
     mode: str = "open_loop"
     estimator: str = "kinematic"
     stabilizer: str = "identity"
     velocity_filter: float = 0.02
+    replan_velocity: str = "plan"
 
     def __post_init__(self) -> None:
         _choice("feedback.mode", self.mode, FEEDBACK_MODES)
+        _choice("feedback.replan_velocity", self.replan_velocity, ("plan", "estimate"))
         _choice("feedback.estimator", self.estimator, ESTIMATORS)
         if not isinstance(self.stabilizer, str) or not self.stabilizer:
             raise ParameterError("feedback.stabilizer", self.stabilizer, "a stabilizer name")
