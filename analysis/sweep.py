@@ -174,7 +174,7 @@ def grid_specs(
                 raise ParameterError("--grid", axis, grid_keys_help())
             common.append((axis, [coerce(axis, sim_types[name], v) for v in values]))
         elif axis.startswith("terrain."):
-            common.append((axis, [_auto(v) for v in values]))
+            common.append((axis, [parse_terrain_value(v) for v in values]))
         elif axis in plan_types:
             common.append((axis, [coerce(f"plan.{axis}", plan_types[axis], v) for v in values]))
         else:
@@ -229,8 +229,9 @@ def grid_specs(
     return specs
 
 
-def _auto(text: Any) -> Any:
-    """A terrain parameter from text: int, float, bool or the text itself."""
+def parse_terrain_value(text: Any) -> Any:
+    """A terrain parameter from text (``--terrain-param``, a ``terrain.NAME`` grid axis): int,
+    float, bool or the text itself; a value that is not text is returned as it is."""
     if not isinstance(text, str):
         return text
     for tp in (int, float, bool):

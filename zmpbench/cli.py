@@ -349,7 +349,7 @@ def _type_text(tp: Any) -> str:
 
 def cmd_run(args: argparse.Namespace, argv: Sequence[str]) -> int:
     from analysis.runs import RunSpec, check_terrain, execute_with_traces, split_params
-    from analysis.sweep import _auto, parse_assignment, write_tables, write_traces
+    from analysis.sweep import parse_assignment, parse_terrain_value, write_tables, write_traces
     from analysis.tables import atomic_write_text
     from zmpbench.registry import generator_class
 
@@ -364,7 +364,7 @@ def cmd_run(args: argparse.Namespace, argv: Sequence[str]) -> int:
         args.generator,
         params,
         terrain=args.terrain,
-        terrain_params={k: _auto(v) for k, v in tparams.items()},
+        terrain_params={k: parse_terrain_value(v) for k, v in tparams.items()},
         plan=inp.plan,
         mode=mode,
         seed=args.seed,
