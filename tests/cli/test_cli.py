@@ -5,13 +5,16 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from importlib.metadata import EntryPoint, EntryPoints
 
 import pytest
 
+import analysis.cli
+from analysis.cli import Command, main
 from analysis.runs import PlanSettings, RunSpec
 from analysis.sweep import JOURNAL, read_table
+from tests.cli.conftest import PYPROJECT, declared_commands, tomllib
 from zmpbench import generator_class, list_generators
-from zmpbench.cli import main
 
 SHORT = ["--steps", "1", "--initial-rest", "0.5", "--final-rest", "0.5"]
 
@@ -150,18 +153,69 @@ def test_figures_runs_the_paper_scripts(tmp_path):
     assert main(["figures", "--only", "fig99", "--out", str(tmp_path)]) == 2
 
 
+def test_the_command_and_the_figures_plug_in_are_declared():
+    """The console script is analysis.cli:main; paper_repro adds ``figures`` as a plug-in."""
+    data = tomllib.loads(PYPROJECT.read_text(encoding="utf-8"))
+    assert data["project"]["scripts"] == {"zmpbench": "analysis.cli:main"}
+    assert declared_commands() == {"figures": "paper_repro.commands:FIGURES"}
+    assert isinstance(EntryPoint("figures", declared_commands()["figures"], "g").load(), Command)
+
+
+def _hello(args):
+    print(f"hello {args.name} -> {args.out}")
+    return 0
+
+
+HELLO = Command(
+    help="say hello",
+    description="A plug-in of the tests.",
+    add_arguments=lambda ap: ap.add_argument("--name", default="world"),
+    run=_hello,
+)
+
+
+def test_plug_in_commands_load_and_broken_ones_are_skipped(monkeypatch, capsys):
+    """A plug-in runs with the common options; a broken one, a non-Command and one named like a
+    built-in are skipped with a warning naming them, and the other subcommands still work."""
+    group = analysis.cli.COMMANDS_GROUP
+    eps = EntryPoints(
+        EntryPoint(n, v, group)
+        for n, v in [
+            ("hello", "tests.cli.test_cli:HELLO"),
+            ("broken", "tests.cli.no_such_module:X"),
+            ("notacommand", "tests.cli.test_cli:_hello"),
+            ("run", "tests.cli.test_cli:HELLO"),
+        ]
+    )
+    monkeypatch.setattr(analysis.cli, "entry_points", lambda group: eps)
+    with pytest.warns(UserWarning) as record:
+        cmds = analysis.cli.plugin_commands()
+    assert list(cmds) == ["hello"]
+    text = " ".join(str(w.message) for w in record)
+    assert "'broken'" in text and "'notacommand'" in text and "'run'" in text
+    with pytest.warns(UserWarning):
+        assert main(["hello", "--name", "you", "--out", "x"]) == 0
+    assert capsys.readouterr().out == "hello you -> x\n"
+    with pytest.warns(UserWarning):
+        assert main(["hello", "--help"]) == 0
+    assert "--quiet" in capsys.readouterr().out
+    with pytest.warns(UserWarning):
+        assert main(["run", "nope", "--mode", "model"]) == 2  # still the built-in run
+
+
 def test_python_dash_m_entry_point(tmp_path):
-    """The installed module entry point: a sweep on the process pool, then a parameter error."""
+    """``python -m analysis`` (the command's module): a sweep on the process pool, then a
+    parameter error."""
     out = tmp_path / "sub"
     ok = subprocess.run(
-        [sys.executable, "-m", "zmpbench", "sweep", "-g", "preview_control", "--grid",
+        [sys.executable, "-m", "analysis", "sweep", "-g", "preview_control", "--grid",
          "dt=0.05,0.02", "--workers", "2", "--out", str(out), "--quiet", "--no-plots"] + SHORT,
         capture_output=True, text=True, timeout=120,
     )  # fmt: skip
     assert ok.returncode == 0, ok.stderr
     assert len(read_table(out)) == 2
     bad = subprocess.run(
-        [sys.executable, "-m", "zmpbench", "run", "preview_control", "--mode", "model",
+        [sys.executable, "-m", "analysis", "run", "preview_control", "--mode", "model",
          "--param", "preview_time=-1"],
         capture_output=True, text=True, timeout=60,
     )  # fmt: skip

@@ -1,7 +1,15 @@
-"""The ``zmpbench`` command: list generators, run one, compare many, sweep a grid, draw the figures.
+"""The ``zmpbench`` command: list generators, run one, compare many, sweep a grid, and the
+subcommands other packages add (``zmpbench figures``, from :mod:`paper_repro.commands`).
 
-``zmpbench generators | run | compare | sweep | figures`` (``python -m zmpbench`` is the same);
+``zmpbench generators | run | compare | sweep | figures`` (``python -m analysis`` is the same);
 ``zmpbench <command> --help`` documents each, ``docs/cli.md`` gives examples.
+
+**Plug-in subcommands.** A package above ``analysis`` adds a subcommand through the entry-point
+group ``zmpbench.commands`` (:data:`COMMANDS_GROUP`): the entry point's name is the subcommand,
+its object a :class:`Command`. This module reads the group, as :mod:`zmpbench.registry` reads
+``zmpbench.generators``, and imports no such package: imports flow one way
+(zmpbench <- generators <- analysis <- paper_repro). A plug-in that fails to load, or whose name
+is a built-in subcommand's, is skipped with a warning naming it.
 
 Exit codes: 0 success (a fall is a result, not a failure), 2 a usage or parameter error (the
 message names the value and its accepted range; no traceback), 1 a failure (a run raised a
@@ -12,25 +20,26 @@ finished run is kept and the same command resumes).
 from __future__ import annotations
 
 import argparse
-import contextlib
 import dataclasses
-import importlib
-import io
 import json
 import os
-import pkgutil
-import re
 import shlex
 import sys
 import typing
+import warnings
 from collections.abc import Callable, Sequence
 from functools import partial
+from importlib.metadata import entry_points
 from pathlib import Path
 from typing import Any
 
 from zmpbench.errors import UnknownGeneratorError, UnknownNameError, ValidationError, ZmpBenchError
 
 EXIT_OK, EXIT_FAILURE, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
+#: Entry-point group of the subcommands other packages add (module docstring).
+COMMANDS_GROUP = "zmpbench.commands"
+#: The subcommands of this module; a plug-in cannot replace them.
+BUILTIN_COMMANDS = ("generators", "run", "compare", "sweep")
 PLAN_OPTIONS = {
     # option -> (PlanSettings field, help)
     "--steps": ("n_steps", "forward steps (a closing step follows; default 10)"),
@@ -62,8 +71,58 @@ class UsageError(ZmpBenchError):
     """A command-line mistake that no parameter check covers (exit code 2)."""
 
 
+@dataclasses.dataclass(frozen=True)
+class Command:
+    """A subcommand a package adds to ``zmpbench`` (the object of a ``zmpbench.commands`` entry
+    point; the entry point's name is the subcommand's).
+
+    Attributes:
+        help: one line for ``zmpbench --help``.
+        description: the text of ``zmpbench <name> --help``.
+        add_arguments: adds the subcommand's options to its parser (which already has ``--out``
+            and ``--quiet``).
+        run: runs the subcommand on the parsed arguments; returns the exit code. It may raise
+            :class:`UsageError`, a ``ValidationError`` (exit code 2) or a ``ZmpBenchError``
+            (exit code 1) like the built-in subcommands.
+    """
+
+    help: str
+    description: str
+    add_arguments: Callable[[argparse.ArgumentParser], None]
+    run: Callable[[argparse.Namespace], int]
+
+
+def plugin_commands() -> dict[str, Command]:
+    """The subcommands of the ``zmpbench.commands`` entry points, by name, in name order.
+
+    A plug-in that fails to load, is not a :class:`Command`, or takes a built-in subcommand's
+    name is skipped with a warning (one broken plug-in must not take the command down).
+    """
+    out: dict[str, Command] = {}
+    for ep in sorted(entry_points(group=COMMANDS_GROUP), key=lambda e: e.name):
+        if ep.name in BUILTIN_COMMANDS:
+            warnings.warn(f"command plug-in {ep.name!r} ({ep.value}) would replace the "
+                          f"built-in subcommand; skipped", stacklevel=2)  # fmt: skip
+            continue
+        if ep.name in out:  # the same name from two installed distributions: the first wins
+            continue
+        try:
+            cmd = ep.load()
+        except Exception as exc:
+            warnings.warn(f"command plug-in {ep.name!r} ({ep.value}) failed to load: "
+                          f"{type(exc).__name__}: {exc}", stacklevel=2)  # fmt: skip
+            continue
+        if not isinstance(cmd, Command):
+            warnings.warn(f"command plug-in {ep.name!r} ({ep.value}) is a "
+                          f"{type(cmd).__name__}, not an analysis.cli.Command; skipped",
+                          stacklevel=2)  # fmt: skip
+            continue
+        out[ep.name] = cmd
+    return out
+
+
 # -- parsers --------------------------------------------------------------------------------------
-def _parser() -> argparse.ArgumentParser:
+def _parser(plugins: dict[str, Command] | None = None) -> argparse.ArgumentParser:
     from zmpbench import __version__
 
     ap = argparse.ArgumentParser(
@@ -170,21 +229,17 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--shape", default=None, help="ZMP transfer shape (default linear; or a "
                    "grid axis shape=linear,switch)")  # fmt: skip
 
-    f = sub.add_parser(
-        "figures",
-        parents=[common],
-        help="every paper figure (paper_repro.figN)",
-        description="Run each paper_repro.figN script that exists, in order, into --out "
-        "(default figures/).",
-    )
-    f.add_argument("--only", default=None, metavar="fig2,fig8", help="only these figures")
-    f.add_argument("--generator", default=None,
-                   help="generator of the simulated figures (those that take --generator)")  # fmt: skip
+    for name, cmd in (plugins or {}).items():
+        cmd.add_arguments(
+            sub.add_parser(name, parents=[common], help=cmd.help, description=cmd.description)
+        )
     return ap
 
 
 # -- helpers --------------------------------------------------------------------------------------
-def _names(text: str | None, known: Sequence[str], what: str) -> list[str]:
+def choose_names(text: str | None, known: Sequence[str], what: str) -> list[str]:
+    """The names of a comma-separated option ``--<what>`` (``None``: every known name), each
+    checked against ``known`` (a :class:`ValidationError` lists them), duplicates dropped."""
     if text is None:
         return list(known)
     names = [n.strip() for n in text.split(",") if n.strip()]
@@ -474,9 +529,9 @@ def cmd_compare(args: argparse.Namespace, argv: Sequence[str]) -> int:
     from analysis.sweep import grid_specs
     from zmpbench.registry import list_generators
 
-    gens = _names(args.generators, list_generators(), "generators")
-    terrains = _names(args.terrains, known_terrains(), "terrains")
-    shapes = _names(args.shapes, list(SHAPES), "shapes")
+    gens = choose_names(args.generators, list_generators(), "generators")
+    terrains = choose_names(args.terrains, known_terrains(), "terrains")
+    shapes = choose_names(args.shapes, list(SHAPES), "shapes")
     mode = args.mode or "sim"
     inp = _inputs(args, gens, None)
     specs = grid_specs(gens, terrains, {"shape": shapes}, plan=inp.plan, sim=inp.sim,
@@ -489,8 +544,8 @@ def cmd_sweep(args: argparse.Namespace, argv: Sequence[str]) -> int:
     from analysis.sweep import grid_specs, parse_grid
     from zmpbench.registry import list_generators
 
-    gens = _names(args.generators, list_generators(), "generators")
-    terrains = _names(args.terrains, known_terrains(), "terrains")
+    gens = choose_names(args.generators, list_generators(), "generators")
+    terrains = choose_names(args.terrains, known_terrains(), "terrains")
     grid = parse_grid(args.grid)
     if not grid:
         raise UsageError("sweep: give at least one --grid AXIS=V1,V2 (see zmpbench sweep --help)")
@@ -501,45 +556,13 @@ def cmd_sweep(args: argparse.Namespace, argv: Sequence[str]) -> int:
     return _many(args, argv, specs, args.out or Path("results/sweep"), "zmpbench sweep")
 
 
-def figure_modules() -> list[str]:
-    """Names of the ``paper_repro.figN`` modules, in figure order."""
-    import paper_repro
-
-    names = [m.name for m in pkgutil.iter_modules(paper_repro.__path__)]
-    figs = [n for n in names if re.fullmatch(r"fig\d+", n)]
-    return sorted(figs, key=lambda n: int(n[3:]))
-
-
-def cmd_figures(args: argparse.Namespace) -> int:
-    known = figure_modules()
-    chosen = _names(args.only, known, "only")
-    out = args.out or Path("figures")
-    failed = []
-    for name in chosen:
-        mod = importlib.import_module(f"paper_repro.{name}")
-        fig_argv = ["--out", str(out)]
-        if args.generator is not None and "--generator" in (mod.__doc__ or ""):
-            fig_argv += ["--generator", args.generator]
-        _say(args, f"{name}: python -m paper_repro.{name} {' '.join(fig_argv)}")
-        sink: Any = io.StringIO() if args.quiet else contextlib.nullcontext()
-        try:
-            with contextlib.redirect_stdout(sink) if args.quiet else sink:
-                mod.main(fig_argv)
-        except (Exception, SystemExit) as exc:  # one failing figure must not hide the others
-            failed.append(name)
-            print(f"zmpbench: {name} failed: {type(exc).__name__}: {exc}", file=sys.stderr)
-    if failed:
-        return EXIT_FAILURE
-    _say(args, f"{len(chosen)} figures written to {out}/")
-    return EXIT_OK
-
-
 # -- entry point ----------------------------------------------------------------------------------
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the ``zmpbench`` command with ``argv`` (default ``sys.argv[1:]``); returns the exit
     code (0 success, 1 failure, 2 usage or parameter error, 130 interrupted)."""
     argv = list(sys.argv[1:] if argv is None else argv)
-    parser = _parser()
+    plugins = plugin_commands()
+    parser = _parser(plugins)
     try:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # --help (0) or an argparse usage error (2)
@@ -549,8 +572,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         "run": partial(cmd_run, args, argv),
         "compare": partial(cmd_compare, args, argv),
         "sweep": partial(cmd_sweep, args, argv),
-        "figures": partial(cmd_figures, args),
     }
+    commands.update({name: partial(cmd.run, args) for name, cmd in plugins.items()})
     try:
         return commands[args.command]()
     except (ValidationError, UnknownNameError, UsageError) as exc:
@@ -566,7 +589,3 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ZmpBenchError as exc:
         print(f"zmpbench {args.command}: failed: {exc}", file=sys.stderr)
         return EXIT_FAILURE
-
-
-if __name__ == "__main__":
-    sys.exit(main())
