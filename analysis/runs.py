@@ -35,7 +35,8 @@ column names carry their units). Columns:
 spec); every other column is a deterministic function of the spec.
 
 Terrains: :func:`known_terrains` is the one place that knows which exist
-(``zmpbench.terrain.list_terrains()``, or ``["flat"]`` without that package). ``"flat"`` is
+(``zmpbench.terrain.list_terrains()``; the terrain package imports no physics engine, so a
+failure to import it is an error, not a shorter list). ``"flat"`` is
 :meth:`FootstepPlan.straight_walk`; any other terrain is built by ``zmpbench.terrain.get_terrain``
 and its footsteps placed by ``zmpbench.terrain.footsteps.plan_footsteps`` (:func:`build_plan`); in
 sim mode the terrain goes to :func:`zmpbench.sim.simulate_walk` as ``terrain=`` once that accepts
@@ -65,6 +66,7 @@ from zmpbench.lipm import LIPM
 from zmpbench.plan import FootstepPlan
 from zmpbench.reference import PEAK_FACTORS, zmp_reference
 from zmpbench.registry import generator_class, get_generator, list_generators
+from zmpbench.terrain import get_terrain, list_terrains
 from zmpbench.trajectory import Trajectory
 
 MODES = ("model", "sim")
@@ -84,12 +86,8 @@ TRACE_EVERY = 10
 
 # -- terrains -------------------------------------------------------------------------------------
 def known_terrains() -> list[str]:
-    """Names of the terrains a run can use: ``zmpbench.terrain.list_terrains()`` when the terrain
-    package exists, else ``["flat"]``."""
-    try:
-        from zmpbench.terrain import list_terrains  # type: ignore[import-not-found]
-    except ImportError:
-        return ["flat"]
+    """Names of the terrains a run can use: every registered one,
+    ``zmpbench.terrain.list_terrains()``."""
     return list(list_terrains())
 
 
@@ -453,7 +451,7 @@ def build_plan(spec: RunSpec) -> FootstepPlan:
     if spec.terrain == "flat" and not spec.terrain_params:
         plan = FootstepPlan.straight_walk(**s.walk_kwargs())
     else:
-        from zmpbench.terrain import get_terrain
+        # the footstep planner checks reach with the HOAP-2 model, which imports PyBullet
         from zmpbench.terrain.footsteps import plan_footsteps
 
         terrain = get_terrain(spec.terrain, **dict(spec.terrain_params))
@@ -579,8 +577,6 @@ def _run_sim(spec: RunSpec, gui: bool = False) -> tuple[dict[str, Any], dict[str
     }
     accepted = inspect.signature(simulate_walk).parameters
     if spec.terrain != "flat" or spec.terrain_params:
-        from zmpbench.terrain import get_terrain
-
         if "terrain" not in accepted:
             raise ParameterError(
                 "terrain", spec.terrain, "flat in sim mode", "simulate_walk has no terrain= yet"

@@ -22,6 +22,7 @@ from analysis.runs import (
 )
 from zmpbench import LIPM, get_generator, list_generators, zmp_reference
 from zmpbench.errors import ParameterError, SolverError
+from zmpbench.terrain import list_terrains
 
 SHORT = PlanSettings(n_steps=1, initial_rest=0.5, final_rest=0.5)
 
@@ -87,8 +88,8 @@ def test_split_params_by_name_and_by_generator():
         split_params(["preview_control"], {"linear_mpc.horizon": 8})
 
 
-def test_terrains_include_flat_and_reject_unknown():
-    assert "flat" in known_terrains()
+def test_terrains_are_every_registered_one_and_reject_unknown():
+    assert known_terrains() == list_terrains() and "stairs_up" in known_terrains()
     with pytest.raises(ParameterError, match=r"terrain = 'moon'.*flat"):
         RunSpec.make("convolution_sum", terrain="moon")
 

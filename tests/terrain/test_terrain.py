@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
 
 import numpy as np
 import pybullet as p
@@ -19,6 +21,7 @@ from zmpbench.terrain import (
     list_terrains,
 )
 from zmpbench.terrain.named import FOOT_LENGTH_M, MAX_SLOPE_DOWN_DEG, MAX_SLOPE_UP_DEG
+from zmpbench.terrain.pybullet_geometry import build_terrain
 
 #: Every registered terrain with its defaults, plus the paper's slopes and a rougher field.
 CASES = [(n, {}) for n in list_terrains()] + [
@@ -33,7 +36,7 @@ def _ray_cast(terrain: Terrain, x: np.ndarray, y: np.ndarray):
     grows with the ray length, 0.8 mm on a 4 m ray, < 1e-9 m on these)."""
     c = BulletClient(connection_mode=p.DIRECT)
     try:
-        ids = terrain.build(c)
+        ids = build_terrain(terrain, c)
         hits = c.rayTestBatch(
             [(a, b, 0.35) for a, b in zip(x, y, strict=True)],
             [(a, b, -0.35) for a, b in zip(x, y, strict=True)],
@@ -191,3 +194,53 @@ def test_block_checks_its_fields():
         Block((0, 0, 0), (0.1, 0.0, 0.1))
     with pytest.raises(TerrainError, match="block.pitch"):
         Block((0, 0, 0), (0.1, 0.1, 0.1), pitch=2.0)
+
+
+NO_PYBULLET = """
+import sys
+class Block:
+    def find_spec(self, name, path=None, target=None):
+        if name.split(".")[0] in ("pybullet", "pybullet_utils"):
+            raise ImportError(f"{name} is blocked by the test")
+sys.meta_path.insert(0, Block())
+import zmpbench.terrain as T
+import analysis.runs
+for name in T.list_terrains():
+    t = T.get_terrain(name)
+    assert t.height(0.0, 0.0) == 0.0 and t.describe()["terrain"] == name
+assert analysis.runs.known_terrains() == T.list_terrains()
+try:
+    import zmpbench.terrain.pybullet_geometry
+except ImportError:
+    pass
+else:
+    raise AssertionError("pybullet was not blocked")
+assert not any(m.split(".")[0] == "pybullet" for m in sys.modules)
+print("ok")
+"""
+
+
+def test_terrain_descriptions_import_no_physics_engine():
+    """``import zmpbench.terrain`` (and the runs' terrain list) works with PyBullet unimportable:
+    only :mod:`zmpbench.terrain.pybullet_geometry` needs it."""
+    res = subprocess.run(
+        [sys.executable, "-c", NO_PYBULLET], capture_output=True, text=True, timeout=120
+    )
+    assert res.returncode == 0 and res.stdout.strip() == "ok", res.stderr
+
+
+def test_build_and_the_builder_make_the_same_bodies():
+    """:meth:`Terrain.build` is :func:`build_terrain`: the same bodies, friction set on each."""
+    t = get_terrain("stairs_up")
+    shapes = []
+    for build in (lambda c: t.build(c, lateral_friction=0.7), lambda c: build_terrain(t, c, 0.7)):
+        c = BulletClient(connection_mode=p.DIRECT)
+        try:
+            ids = build(c)
+            shapes.append(
+                [(c.getCollisionShapeData(b, -1), c.getDynamicsInfo(b, -1)[1]) for b in ids]
+            )
+        finally:
+            c.disconnect()
+    assert shapes[0] == shapes[1] and len(shapes[0]) == 2
+    assert all(friction == pytest.approx(0.7) for _, friction in shapes[0])

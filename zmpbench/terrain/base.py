@@ -1,5 +1,8 @@
 """One terrain description with two faces: the planner's surface queries and PyBullet's geometry.
 
+This module is the description and imports no physics engine (``import zmpbench.terrain`` works
+without PyBullet); the PyBullet bodies are built by :mod:`zmpbench.terrain.pybullet_geometry`.
+
 A :class:`Terrain` is piecewise planar. Its single source of truth is a tuple of
 :class:`Block` s (oriented boxes) and an optional infinite horizontal ground plane. The walking
 surface is, at every (x, y), the highest *top face* (the box's +z face) over that point, or the
@@ -7,7 +10,8 @@ ground plane where no top face is higher:
 
 * the planner asks :meth:`Terrain.height` and :meth:`Terrain.normal` (vectorised, metres, world
   frame; the normal is the unit upward normal of the face that wins);
-* the simulation asks :meth:`Terrain.build`, which makes PyBullet collision geometry (one static
+* the simulation asks :func:`zmpbench.terrain.pybullet_geometry.build_terrain` (or
+  :meth:`Terrain.build`, which calls it), which makes PyBullet collision geometry (one static
   compound body of the same boxes, plus a ``GEOM_PLANE`` body for the ground) from the very same
   blocks.
 
@@ -29,7 +33,6 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-import pybullet as p
 
 from zmpbench.checks import finite_vector, positive
 from zmpbench.errors import ParameterError, UnknownNameError
@@ -243,55 +246,14 @@ class Terrain:
         self, client: Any, lateral_friction: float = 1.0, restitution: float = 0.0
     ) -> tuple[int, ...]:
         """Create the terrain in a PyBullet client; returns the static body ids (ground plane
-        first when there is one).
+        first when there is one). The builder is
+        :func:`zmpbench.terrain.pybullet_geometry.build_terrain` (imported here, on the first
+        call: this module and the description stay free of the engine)."""
+        from zmpbench.terrain.pybullet_geometry import build_terrain
 
-        The ground plane is one ``GEOM_PLANE`` body at ``ground_height``; the blocks are one static
-        compound body (``createCollisionShapeArray``) with the same boxes, and a matching visual.
-        ``lateral_friction`` and ``restitution`` are set on every body.
-        """
-        ids: list[int] = []
-        if self.ground_height is not None:
-            shape = client.createCollisionShape(p.GEOM_PLANE)
-            vis = client.createVisualShape(
-                p.GEOM_BOX, halfExtents=(30.0, 30.0, 0.0005), rgbaColor=self.ground_rgba,
-                visualFramePosition=(0.0, 0.0, -0.0005),
-            )  # fmt: skip
-            ids.append(
-                client.createMultiBody(
-                    baseMass=0.0,
-                    baseCollisionShapeIndex=shape,
-                    baseVisualShapeIndex=vis,
-                    basePosition=(0.0, 0.0, self.ground_height),
-                )
-            )
-        if self.blocks:
-            n = len(self.blocks)
-            ext = [list(b.half_extents) for b in self.blocks]
-            pos = [list(b.center) for b in self.blocks]
-            orn = [list(p.getQuaternionFromEuler((b.roll, b.pitch, b.yaw))) for b in self.blocks]
-            shape = client.createCollisionShapeArray(
-                [p.GEOM_BOX] * n,
-                halfExtents=ext,
-                collisionFramePositions=pos,
-                collisionFrameOrientations=orn,
-            )
-            vis = client.createVisualShapeArray(
-                [p.GEOM_BOX] * n,
-                halfExtents=ext,
-                visualFramePositions=pos,
-                visualFrameOrientations=orn,
-                rgbaColors=[list(b.rgba) for b in self.blocks],
-            )
-            ids.append(
-                client.createMultiBody(
-                    baseMass=0.0, baseCollisionShapeIndex=shape, baseVisualShapeIndex=vis
-                )
-            )
-        for body in ids:
-            client.changeDynamics(
-                body, -1, lateralFriction=lateral_friction, restitution=restitution
-            )
-        return tuple(ids)
+        return build_terrain(
+            self, client, lateral_friction=lateral_friction, restitution=restitution
+        )
 
     def describe(self) -> dict[str, Any]:
         """``{"terrain": name, "terrain_params": {...}}`` for JSON summaries."""
