@@ -8,6 +8,12 @@ footsteps, the paper's timing, 50 ms generator period, 1 kHz physics) and writes
 machine) and ``terrain_runs.md`` (the table of ``docs/terrain.md``). Runs are independent and go to
 a process pool; the numbers do not depend on the number of workers (each walk is deterministic),
 only the wall times do. About 25 s of wall time per walk on one core.
+
+``--check`` writes nothing: it runs the selected walks and compares each with the committed
+``<out>/terrain_runs.json`` run of the same generator and label, every number within 1e-9 and the
+wall times ignored (:mod:`analysis.json_check`); it prints the differing keys and exits with 1
+when a run differs or is missing. With the default selection the committed file must also hold no
+other runs; ``--only`` / ``--generators`` check a subset.
 """
 
 from __future__ import annotations
@@ -114,8 +120,30 @@ def write(doc: dict[str, Any], out: Path) -> None:
     print(f"wrote {out / 'terrain_runs.md'} and {out / 'terrain_runs.json'}")
 
 
+def check(rows: Sequence[dict[str, Any]], committed: dict[str, Any], complete: bool) -> list[str]:
+    """Differences between the summaries ``rows`` and the committed document's runs, matched by
+    (generator, label); ``complete``: the committed runs must be exactly ``rows``'s."""
+    from analysis.json_check import differences
+
+    old = {(r["generator"], r["label"]): r for r in committed.get("runs", [])}
+    out: list[str] = []
+    for r in rows:
+        key = (r["generator"], r["label"])
+        if key not in old:
+            out.append(f"[{key[0]} / {key[1]}]: not committed")
+        else:
+            out += differences(old[key], r, path=f"[{key[0]} / {key[1]}]")
+    if complete:
+        new = {(r["generator"], r["label"]) for r in rows}
+        out += [
+            f"[{g} / {lab}]: committed, not run any more" for g, lab in old if (g, lab) not in new
+        ]
+    return out
+
+
 def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
-    """Run the walks and write the two files; returns the summaries."""
+    """Run the walks and write the two files (or, with ``--check``, compare them with the
+    committed ones and exit); returns the summaries."""
     from analysis.report import machine
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -124,7 +152,12 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
     ap.add_argument("--only", nargs="+", default=None, help="labels or terrain names to run")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", type=Path, default=Path(__file__).resolve().parents[1] / "figures")
+    ap.add_argument("--check", action="store_true",
+                    help="compare with <out>/terrain_runs.json instead of writing; exit 1 if any "
+                    "number differs")  # fmt: skip
     args = ap.parse_args(argv)
+    if args.check:  # read it first: a missing file fails before minutes of walks
+        committed = json.loads((args.out / "terrain_runs.json").read_text(encoding="utf-8"))
     jobs = []
     for gen in args.generators:
         for label, name, params in RUNS:
@@ -141,6 +174,15 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
             rows.append(fut.result())
             print(f"{job[3]:>16} {job[0]:<28} {_result(rows[-1])}", flush=True)
     wall = time.perf_counter() - t0
+    if args.check:
+        from analysis.json_check import report
+
+        complete = args.only is None and not args.rough_all
+        complete = complete and list(args.generators) == list(DEFAULT_GENERATORS)
+        diffs = check(rows, committed, complete)
+        print(f"{report(str(args.out / 'terrain_runs.json'), diffs)} ({len(rows)} walks, "
+              f"{wall:.0f} s)")  # fmt: skip
+        raise SystemExit(1 if diffs else 0)
     doc = {"machine": machine(), "workers": args.workers, "wall_s": wall, "runs": rows}
     write(doc, args.out)
     return rows
