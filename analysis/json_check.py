@@ -92,11 +92,13 @@ def _short(v: Any) -> str:
     return text if len(text) <= 80 else text[:77] + "..."
 
 
-def report(name: str, diffs: list[str], limit: int = 30) -> str:
-    """``name: N values differ`` and the first ``limit`` differences, one per line."""
+def report(name: str, diffs: list[str], limit: int = 30, note: str = "") -> str:
+    """``name: equal`` or ``name: N value(s) differ`` (then ``note``), and the first ``limit``
+    differences, one per line."""
+    note = f" {note}" if note else ""
     if not diffs:
-        return f"{name}: equal"
-    lines = [f"{name}: {len(diffs)} value(s) differ"]
+        return f"{name}: equal{note}"
+    lines = [f"{name}: {len(diffs)} value(s) differ{note}"]
     lines += [f"  {d}" for d in diffs[:limit]]
     if len(diffs) > limit:
         lines.append(f"  ... and {len(diffs) - limit} more")

@@ -180,8 +180,8 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
         complete = args.only is None and not args.rough_all
         complete = complete and list(args.generators) == list(DEFAULT_GENERATORS)
         diffs = check(rows, committed, complete)
-        print(f"{report(str(args.out / 'terrain_runs.json'), diffs)} ({len(rows)} walks, "
-              f"{wall:.0f} s)")  # fmt: skip
+        note = f"({len(rows)} walks, {wall:.0f} s)"
+        print(report(str(args.out / "terrain_runs.json"), diffs, note=note))
         raise SystemExit(1 if diffs else 0)
     doc = {"machine": machine(), "workers": args.workers, "wall_s": wall, "runs": rows}
     write(doc, args.out)

@@ -82,7 +82,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 diffs = compare_figure(name, out, args.against, args.tolerance)
                 if diffs:
                     failed.append(name)
-                print(f"{report(name, diffs)} ({seconds:.0f} s)", flush=True)
+                print(report(name, diffs, note=f"({seconds:.0f} s)"), flush=True)
     if failed:
         print(f"differ from {args.against}/: {', '.join(failed)} (regenerate with "
               f"python -m paper_repro.<name> and commit, or fix the code)")  # fmt: skip
