@@ -64,7 +64,6 @@ from zmpbench.reference import PEAK_FACTORS, zmp_reference
 from zmpbench.registry import generator_class, get_generator, list_generators
 from zmpbench.sim.settings import WalkSettings
 from zmpbench.terrain import get_terrain, list_terrains
-from zmpbench.trajectory import Trajectory
 
 MODES = ("model", "sim")
 SHAPES = tuple(PEAK_FACTORS)

@@ -19,6 +19,7 @@ other runs; ``--only`` / ``--generators`` check a subset.
 from __future__ import annotations
 
 import argparse
+import json
 import time
 import warnings
 from collections.abc import Sequence

@@ -27,11 +27,7 @@ ROOT = Path(__file__).resolve().parents[1]
 LAYERS = ("zmpbench", "generators", "analysis", "paper_repro")
 RANK = {name: i for i, name in enumerate(LAYERS)}
 #: (file, imported module) -> why it is allowed for now.
-EXCEPTIONS = {
-    ("zmpbench/terrain/walks.py", "analysis.walk_metrics"): (
-        "terrain walks are moving into analysis with the metric table (walk_summary, _clean)"
-    ),
-}
+EXCEPTIONS: dict[tuple[str, str], str] = {}
 
 
 @dataclass(frozen=True)

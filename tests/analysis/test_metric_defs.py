@@ -30,7 +30,7 @@ from analysis.metrics import summary
 from analysis.runs import TIMING_COLUMNS, PlanSettings, RunSpec, execute
 from analysis.walk_metrics import walk_summary
 from zmpbench import LIPM, FootstepPlan, ValidationError, get_generator, zmp_reference
-from zmpbench.cli import load_params_file, main
+from analysis.cli import load_params_file, main
 from zmpbench.reference import SINGLE_SUPPORT
 
 PLAN = FootstepPlan.straight_walk(2, 0.1, 0.078, 1.0, 0.2)

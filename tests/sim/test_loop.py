@@ -77,3 +77,19 @@ def test_replanning_needs_a_generator_that_replans_from_state():
 def test_unknown_stabilizer_is_a_typed_error_listing_the_known():
     with pytest.raises(KeyError, match="identity"):
         get_stabilizer("lqr")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("generator", ["linear_mpc", "preview_control"])
+def test_replanning_from_the_kinematic_estimate_walks_the_paper_walk(generator):
+    """Re-planning every generator tick from the estimated CoM (position error fed back) walks
+    the paper walk to its end, and the command it follows is not the open-loop plan."""
+    from zmpbench.sim import paper_plan
+
+    settings = WalkSettings().replace({"feedback.mode": "replan"})
+    res = simulate_walk(paper_plan(), generator, settings=settings)
+    assert res.completed, res.fall_reason
+    assert res.replans > 300
+    plan = simulate_walk(paper_plan(), generator, settings=WalkSettings().replace(max_time=2.0))
+    n = len(plan)
+    assert np.abs(res.com_target[:n] - plan.com_target).max() > 1e-5
