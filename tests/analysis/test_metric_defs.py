@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from analysis import metric_defs as md
+from analysis.cli import load_params_file, main
 from analysis.compare import TABLE_COLUMNS, compare_generators
 from analysis.metric_defs import (
     METRICS,
@@ -30,7 +31,6 @@ from analysis.metrics import summary
 from analysis.runs import TIMING_COLUMNS, PlanSettings, RunSpec, execute
 from analysis.walk_metrics import walk_summary
 from zmpbench import LIPM, FootstepPlan, ValidationError, get_generator, zmp_reference
-from analysis.cli import load_params_file, main
 from zmpbench.reference import SINGLE_SUPPORT
 
 PLAN = FootstepPlan.straight_walk(2, 0.1, 0.078, 1.0, 0.2)
