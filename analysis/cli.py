@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import json
 import os
 import shlex
 import sys
@@ -33,6 +32,7 @@ from importlib.metadata import entry_points
 from pathlib import Path
 from typing import Any
 
+from analysis import jsonio
 from zmpbench.errors import UnknownGeneratorError, UnknownNameError, ValidationError, ZmpBenchError
 
 EXIT_OK, EXIT_FAILURE, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
@@ -157,13 +157,20 @@ def _parser(plugins: dict[str, Command] | None = None) -> argparse.ArgumentParse
     wg.add_argument("--mode", choices=("model", "sim"), default=None,
                     help="sim: walk the PyBullet HOAP-2; model: the generator on its LIPM only")  # fmt: skip
     wg.add_argument("--seed", type=int, default=0, help="seed of every run (default 0)")
+    sg = walk.add_argument_group(
+        "walk settings (docs/cli.md: any WalkSettings path, e.g. swing.height, feedback.mode)"
+    )
+    sg.add_argument("--set", dest="walk_set", action="append", default=[], metavar="PATH=VALUE",
+                    help="a walk setting by dotted path (timing.physics_dt=0.002, "
+                    "feedback.mode=replan, swing.window=0.1,0.2); repeatable; --mode sim")  # fmt: skip
     pg = walk.add_argument_group("generator parameters")
     pg.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
                     help="a generator parameter (NAME, or GENERATOR.NAME for one generator); "
                     "repeatable")  # fmt: skip
     pg.add_argument("--params-file", type=Path, metavar="FILE",
                     help="parameters from TOML or YAML: top-level NAME = VALUE, "
-                    "[GENERATOR] tables, [plan], [sim] and [report] tables")  # fmt: skip
+                    "[GENERATOR] tables, [plan], [walk] (walk settings; [sim] is read "
+                    "as [walk]) and [report] tables")  # fmt: skip
     pg.add_argument("--metrics", default=None, metavar="A,B",
                     help="metrics of the report's table, the panels and the summary printed "
                     "(registered names, docs/cli.md; default: the registry's)")  # fmt: skip
@@ -298,7 +305,7 @@ def _inputs(args: argparse.Namespace, generators: Sequence[str], shape: str | No
     """Generator parameters, plan and sim settings from --params-file, then the options."""
     from analysis.metric_defs import report_metrics, select
     from analysis.runs import PlanSettings, SimSettings, coerce
-    from analysis.sweep import parse_assignment
+    from analysis.sweep import parse_assignment, sim_setting_types
 
     params: dict[str, Any] = {}
     plan_over: dict[str, Any] = {}
@@ -312,8 +319,8 @@ def _inputs(args: argparse.Namespace, generators: Sequence[str], shape: str | No
         for key, value in data.items():
             if key == "plan" and isinstance(value, dict):
                 plan_over.update(value)
-            elif key == "sim" and isinstance(value, dict):
-                sim_over.update(value)
+            elif key in ("walk", "sim") and isinstance(value, dict):
+                sim_over.update(_dotted(value))
             elif key == "report" and isinstance(value, dict):
                 metrics = report_metrics(value, f"{args.params_file}: [report]")
             elif key in registered and isinstance(value, dict):
@@ -323,7 +330,7 @@ def _inputs(args: argparse.Namespace, generators: Sequence[str], shape: str | No
                 raise ValidationError(
                     f"{args.params_file}: [{key}]",
                     key,
-                    f"plan, sim, report or a registered generator, one of {sorted(registered)}",
+                    f"plan, walk, report or a registered generator, one of {sorted(registered)}",
                 )
             else:
                 params[key] = value
@@ -338,21 +345,42 @@ def _inputs(args: argparse.Namespace, generators: Sequence[str], shape: str | No
         value = getattr(args, f"sim_{name}")
         if value is not None:
             sim_over[name] = value
+    for item in args.walk_set:
+        name, value = parse_assignment(item, "--set")
+        sim_over[name] = value
     if shape is not None:
         plan_over["shape"] = shape
     plan_types = typing.get_type_hints(PlanSettings)
-    sim_types = typing.get_type_hints(SimSettings)
+    sim_types = sim_setting_types()
     for name, value in list(plan_over.items()):
         if name not in plan_types:
             raise ValidationError(f"plan.{name}", value, f"a plan field among {sorted(plan_types)}")
         plan_over[name] = coerce(f"plan.{name}", plan_types[name], value)
     for name, value in list(sim_over.items()):
         if name not in sim_types:
-            raise ValidationError(f"sim.{name}", value, f"a sim field among {sorted(sim_types)}")
-        sim_over[name] = coerce(f"sim.{name}", sim_types[name], value)
+            raise ValidationError(
+                "walk setting", name, f"a WalkSettings path among {sorted(SimSettings.paths())}"
+            )
+        sim_over[name] = coerce(name, sim_types[name], value)
     if args.metrics is not None:
         metrics = select(args.metrics, "--metrics")
-    return _Inputs(params, PlanSettings(**plan_over), SimSettings(**sim_over), metrics)
+    return _Inputs(params, PlanSettings(**plan_over), SimSettings().replace(sim_over), metrics)
+
+
+#: The parts of WalkSettings a [walk] table may nest.
+PARTS = ("timing", "swing", "com_height", "servo", "contact", "feedback", "disturbances", "fall")
+
+
+def _dotted(table: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+    """A nested [walk] table (``[walk.swing] height = 0.03``) as dotted paths."""
+    out: dict[str, Any] = {}
+    for key, value in table.items():
+        path = f"{prefix}{key}"
+        if isinstance(value, dict) and not prefix and key in PARTS:
+            out.update(_dotted(value, f"{path}."))
+        else:
+            out[path] = value
+    return out
 
 
 def _check_gui(args: argparse.Namespace, mode: str) -> None:
@@ -395,7 +423,7 @@ def cmd_generators(args: argparse.Namespace) -> int:
             },
         }
     if args.json:
-        print(json.dumps(out, indent=1, default=str))
+        print(jsonio.dumps(out, indent=1))
         return EXIT_OK
     for name, info in out["generators"].items():
         print(f"{name}  ({info['class']})")
@@ -441,7 +469,14 @@ def cmd_run(args: argparse.Namespace, argv: Sequence[str]) -> int:
     out = args.out or Path("results/run")
     row, traces = execute_with_traces(spec, gui=args.gui)
     out.mkdir(parents=True, exist_ok=True)
-    atomic_write_text(out / "run.json", json.dumps(row, indent=1, allow_nan=False) + "\n")
+    record = dict(row)
+    if mode == "sim":  # every run records the settings it used and the versions it ran on
+        from analysis.runs import walk_settings
+        from zmpbench.sim.walk import versions
+
+        record["settings"] = walk_settings(spec).to_dict()
+        record["versions"] = versions(spec.sim.engine)
+    atomic_write_text(out / "run.json", jsonio.dumps(record, indent=1) + "\n")
     write_tables([row], out)
     figs: list[str] = []
     if traces is not None:

@@ -137,6 +137,18 @@ def _coerce_one(tp: Any, value: Any) -> Any:
         if isinstance(value, str):
             return value
         raise TypeError("not a str")
+    if typing.get_origin(tp) is tuple:
+        args = typing.get_args(tp)
+        items = [v.strip() for v in text.split(",")] if text is not None else value
+        if isinstance(items, (str, bytes)) or not isinstance(items, Sequence):
+            raise TypeError("not a sequence")
+        kinds = [args[0]] * len(items) if len(args) == 2 and args[1] is Ellipsis else list(args)
+        if len(kinds) != len(items):
+            raise ValueError(f"{len(kinds)} values needed")
+        return tuple(
+            _coerce_one(k, v) if k in (int, float, str, bool) else v
+            for k, v in zip(kinds, items, strict=True)
+        )
     raise TypeError(f"unsupported type {tp!r}")
 
 
@@ -470,12 +482,10 @@ def _run_model(spec: RunSpec) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     return _finish(spec, row, traj.params), traces
 
 
-def _run_sim(spec: RunSpec, gui: bool = False) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
-    from analysis.walk_metrics import reference_zmp, walk_summary
-    from zmpbench.sim import simulate_walk
-
-    plan = build_plan(spec)
-    settings = spec.sim.replace(
+def walk_settings(spec: RunSpec) -> WalkSettings:
+    """The walk settings a sim-mode run uses: ``spec.sim`` with the plan's generator period,
+    CoM height and reference shape and the run's seed."""
+    return spec.sim.replace(
         {
             "timing.generator_dt": spec.plan.dt,
             "disturbances.seed": spec.seed,
@@ -483,6 +493,14 @@ def _run_sim(spec: RunSpec, gui: bool = False) -> tuple[dict[str, Any], dict[str
             "reference_shape": spec.plan.shape,
         }
     )
+
+
+def _run_sim(spec: RunSpec, gui: bool = False) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    from analysis.walk_metrics import reference_zmp, walk_summary
+    from zmpbench.sim import simulate_walk
+
+    plan = build_plan(spec)
+    settings = walk_settings(spec)
     kwargs: dict[str, Any] = {"settings": settings, "gui": gui}
     if spec.terrain != "flat" or spec.terrain_params:
         kwargs["terrain"] = get_terrain(spec.terrain, **dict(spec.terrain_params))

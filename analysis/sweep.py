@@ -68,7 +68,7 @@ def _plan_types() -> dict[str, Any]:
     return typing.get_type_hints(PlanSettings)
 
 
-def _sim_types() -> dict[str, Any]:
+def sim_setting_types() -> dict[str, Any]:
     """Every walk setting by dotted path, and the flat names of earlier versions, with its type."""
     from zmpbench.sim.settings import FLAT_NAMES
 
@@ -142,7 +142,7 @@ def grid_specs(
     for terrain in terrains:
         check_terrain(terrain)
     fixed = split_params(generators, params or {})
-    plan_types, sim_types = _plan_types(), _sim_types()
+    plan_types, sim_types = _plan_types(), sim_setting_types()
     common: list[tuple[str, list[Any]]] = []
     param_axes: list[tuple[str, str | None, list[str]]] = []
     for axis, values in grid.items():

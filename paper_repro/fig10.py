@@ -90,7 +90,7 @@ def snapshot_walk(
 
 
 def _frame(world: Any) -> np.ndarray:
-    pelvis = world.client.getBasePositionAndOrientation(world.robot)[0]
+    pelvis = world.client.getBasePositionAndOrientation(world.body)[0]
     return render(world, (pelvis[0] + 0.05, pelvis[1], pelvis[2] - 0.02))
 
 

@@ -234,3 +234,49 @@ def test_run_sim_short_walk(tmp_path, capsys):
     assert row["steps_planned"] == 2 and row["real_time_factor"] > 0
     assert row["meas_jerk_max_abs_m_s3"] is not None
     assert (out / "overlay_flat_linear.png").exists()
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        (["--set", "swing.heigth=0.03"], "swing.heigth"),
+        (["--set", "swing.height=abc"], "swing.height = 'abc'"),
+        (["--set", "swing.height=0.5"], "swing.height = 0.5"),
+        (["--set", "feedback.mode=closed"], "feedback.mode = 'closed'"),
+        (["--set", "swing.window=0.1"], "swing.window = '0.1'"),
+        (["--set", "swing.height"], "NAME=VALUE"),
+    ],
+)
+def test_bad_walk_settings_exit_2_naming_the_setting(extra, message, tmp_path, capsys):
+    argv = ["run", "convolution_sum", "--mode", "sim", "--out", str(tmp_path)] + SHORT + extra
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err
+
+
+def test_walk_settings_from_set_and_from_a_walk_table_give_the_same_run_spec(tmp_path):
+    """``--set PATH=VALUE``, a nested [walk] table, its dotted keys and the old [sim] table with
+    flat names describe the same settings: the same RunSpec key."""
+    from analysis.cli import _inputs, _parser
+
+    files = {
+        "nested.toml": "[walk.swing]\nheight = 0.03\nwindow = [0.1, 0.25]\n[walk.feedback]\nestimator = 'ground_truth'\n",
+        "dotted.yaml": "walk:\n  swing.height: 0.03\n  swing.window: [0.1, 0.25]\n  feedback.estimator: ground_truth\n",
+        "old.toml": "[sim]\nswing_height = 0.03\nswing_window = [0.1, 0.25]\n[walk]\nfeedback.estimator = 'ground_truth'\n",
+    }
+    settings = []
+    for name, text in files.items():
+        (tmp_path / name).write_text(text)
+        args = _parser().parse_args(
+            ["run", "convolution_sum", "--params-file", str(tmp_path / name)]
+        )
+        settings.append(_inputs(args, ["convolution_sum"], None).sim)
+    args = _parser().parse_args(["run", "convolution_sum", "--set", "swing.height=0.03",
+                                      "--set", "swing.window=0.1,0.25",
+                                      "--set", "feedback.estimator=ground_truth"])  # fmt: skip
+    settings.append(_inputs(args, ["convolution_sum"], None).sim)
+    assert all(s == settings[0] for s in settings)
+    assert settings[0].swing.window == (0.1, 0.25)
+    keys = {RunSpec.make("convolution_sum", mode="sim", sim=s).key for s in settings}
+    assert len(keys) == 1
+    assert RunSpec.make("convolution_sum", mode="sim").key not in keys
