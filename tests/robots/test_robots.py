@@ -212,23 +212,6 @@ def test_hoap2_walking_com_height_is_the_documented_one() -> None:
     assert get_robot("hoap2").walking_com_height()[0] == pytest.approx(0.2363, abs=1e-4)
 
 
-def test_hoap2_crouch_and_com_height_are_bit_identical_to_the_controllers() -> None:
-    """While zmpbench.sim.controller still has its own copies (the sim rewrite deletes them)."""
-    controller = importlib.import_module("zmpbench.sim.controller")
-    if not hasattr(controller, "crouch_pose"):
-        pytest.skip("the controller has no crouch_pose any more: it calls the robot's")
-    r = get_robot("hoap2")
-    for args in ((), (50.0,), (70.0, 0.0), (100.0, -5.0)):
-        mine, theirs = r.crouch_pose(*args), controller.crouch_pose(*args)
-        assert list(mine) == list(theirs)
-        assert [v.hex() for v in mine.values()] == [v.hex() for v in theirs.values()]
-        h1, o1, t1 = r.walking_com_height(mine)
-        h2, o2, t2 = controller.walking_com_height(theirs)
-        assert h1.hex() == h2.hex()
-        assert o1.tobytes() == o2.tobytes() and t1.tobytes() == t2.tobytes()
-    assert r.standing_pose() == controller.crouch_pose()
-
-
 def test_hoap2_robot_is_the_hoap2_kinematics_module() -> None:
     from zmpbench.robots.hoap2 import kinematics as kin
 

@@ -44,6 +44,7 @@ class PyBulletWorld(World):
         solver_iterations: PyBullet's constraint-solver iterations.
         terrain: a :class:`zmpbench.terrain.Terrain` to build instead of the plane at z = 0.
         gui: open PyBullet's window (needs a display); the numbers are the same as headless.
+        urdf_path: another URDF of the same robot (default ``robot.urdf_path``).
     """
 
     def __init__(
@@ -56,6 +57,7 @@ class PyBulletWorld(World):
         solver_iterations: int = 100,
         terrain: Any = None,
         gui: bool = False,
+        urdf_path: Any = None,
     ) -> None:
         self.robot_model = robot
         self.timestep = positive("timestep", timestep, ParameterError)
@@ -82,7 +84,9 @@ class PyBulletWorld(World):
             self.ground_bodies = tuple(build_terrain(c, terrain, lateral_friction))
         self.terrain = terrain
         self.body = c.loadURDF(
-            str(robot.urdf_path), basePosition=(0.0, 0.0, 0.3), flags=p.URDF_USE_INERTIA_FROM_FILE
+            str(robot.urdf_path if urdf_path is None else urdf_path),
+            basePosition=(0.0, 0.0, 0.3),
+            flags=p.URDF_USE_INERTIA_FROM_FILE,
         )
         self.link_index: dict[str, int] = {c.getBodyInfo(self.body)[0].decode(): -1}
         self.joint_index: dict[str, int] = {}
