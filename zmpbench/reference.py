@@ -114,6 +114,33 @@ class ZmpReference:
     def __len__(self) -> int:
         return int(self.times.size)
 
+    @property
+    def support_heights(self) -> np.ndarray:
+        """The height [m] of the ground under the reference ZMP at each sample, (n,): the
+        support foot's z in single support, blended between the two feet's (as the ZMP is) in
+        double support; for a reference made from samples, zeros. A generator that plans the CoM
+        height (``capabilities.varies_height``) plans it above these."""
+        if self.plan is None:
+            return np.zeros(len(self))
+        fs = self.plan.footsteps
+        z = [(fs[0].position[2] + fs[1].position[2]) / 2.0]
+        z += [fs[j + 1].position[2] for j in range(self.plan.n_swings)]
+        z.append((fs[-1].position[2] + fs[-2].position[2]) / 2.0)
+        z = np.asarray(z)
+        pts = self.plan.support_points()
+        j = np.clip(self.swing_index, 0, self.plan.n_swings)
+        step = pts[j + 1] - pts[j]
+        length2 = np.einsum("ij,ij->i", step, step)
+        w = np.where(
+            length2 > 0,
+            np.einsum("ij,ij->i", self.zmp - pts[j], step) / np.where(length2 > 0, length2, 1.0),
+            1.0,
+        )
+        w = np.where(self.swing_index < 0, 0.0, np.clip(w, 0.0, 1.0))
+        out = z[j] + w * (z[j + 1] - z[j])
+        out.setflags(write=False)
+        return out
+
     def polygon(self, k: int) -> np.ndarray:
         """Support polygon of sample ``k``, (m, 2) counter-clockwise vertices [m]."""
         return self.polygons[int(self.support_index[k])]
