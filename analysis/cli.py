@@ -196,6 +196,9 @@ def _parser(plugins: dict[str, Command] | None = None) -> argparse.ArgumentParse
     r.add_argument("--terrain", default="flat", help="terrain name (default flat)")
     r.add_argument("--terrain-param", action="append", default=[], metavar="NAME=VALUE",
                    help="a terrain parameter; repeatable")  # fmt: skip
+    r.add_argument("--plan-file", type=Path, default=None, metavar="FILE",
+                   help="walk the footsteps and timing of a plan file (YAML, JSON or TOML; "
+                   "docs/plans.md) instead of the walk options")  # fmt: skip
     r.add_argument("--shape", default=None, help="ZMP transfer: linear (default), switch, "
                    "cosine, quintic")  # fmt: skip
     r.add_argument("--gui", action="store_true",
@@ -462,6 +465,7 @@ def cmd_run(args: argparse.Namespace, argv: Sequence[str]) -> int:
         mode=mode,
         seed=args.seed,
         sim=inp.sim,
+        plan_file=args.plan_file,
     )
     from analysis.runs import build_plan
 

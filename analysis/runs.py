@@ -49,6 +49,7 @@ import typing
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import cache
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -333,6 +334,9 @@ class RunSpec:
             :meth:`make`, which takes a mapping).
         terrain: a name from :func:`known_terrains`. terrain_params: sorted (name, value) pairs.
         plan: the walk. mode: ``"model"`` or ``"sim"``. seed: the run's seed (sensor noise).
+        plan_file: a plan read from a file (:func:`zmpbench.plan_file.load_plan`), as the JSON
+            text of :func:`~zmpbench.plan_file.plan_to_dict` (so a spec stays picklable and its
+            key changes with the plan), or None: the plan from ``plan`` and the terrain.
         sim: the walk's settings (:class:`~zmpbench.sim.settings.WalkSettings`; used in sim mode
             only; its key and identity record only the settings that differ from the defaults).
     """
@@ -345,6 +349,7 @@ class RunSpec:
     mode: str = "model"
     seed: int = 0
     sim: SimSettings = field(default_factory=SimSettings)
+    plan_file: str | None = None
 
     def __post_init__(self) -> None:
         if self.mode not in MODES:
@@ -364,6 +369,7 @@ class RunSpec:
         mode: str = "model",
         seed: int = 0,
         sim: SimSettings | None = None,
+        plan_file: str | Path | None = None,
     ) -> RunSpec:
         """A spec with its generator, parameters and terrain checked now (not in a worker)."""
         typed = coerce_params(generator, params or {})
@@ -378,6 +384,7 @@ class RunSpec:
             mode=mode,
             seed=seed,
             sim=sim or SimSettings(),
+            plan_file=None if plan_file is None else plan_file_text(plan_file),
         )
 
     def canonical(self) -> dict[str, Any]:
@@ -394,6 +401,8 @@ class RunSpec:
         }
         if self.mode == "sim":
             out["sim"] = {k: _plain(v) for k, v in self.sim.changes().items()}
+        if self.plan_file is not None:
+            out["plan_file"] = json.loads(self.plan_file)
         return out
 
     @property
@@ -427,11 +436,18 @@ class RunSpec:
 def build_plan(spec: RunSpec) -> FootstepPlan:
     """The footstep plan of ``spec`` (DSPs from the jerk bound unless ``dsp_duration`` is set).
 
+    A spec with a ``plan_file`` walks that plan as written (its footsteps and timing; the walk
+    fields of ``spec.plan`` other than ``dt``, ``shape`` and the CoM height are not used).
+
     ``flat`` without parameters is :meth:`FootstepPlan.straight_walk`; any other terrain places
     the footsteps with ``zmpbench.terrain.footsteps.plan_footsteps`` (same ``n_steps``, step
     length and width, a closing step) and times them like ``straight_walk``.
     """
     s = spec.plan
+    if spec.plan_file is not None:
+        from zmpbench.plan_file import plan_from_dict
+
+        return plan_from_dict(json.loads(spec.plan_file), source="the run's plan file")
     if spec.terrain == "flat" and not spec.terrain_params:
         plan = FootstepPlan.straight_walk(**s.walk_kwargs())
     else:
@@ -576,3 +592,10 @@ def _plain(value: Any) -> Any:
     if isinstance(value, (list, tuple)):
         return [_plain(v) for v in value]
     return value
+
+
+def plan_file_text(path: str | Path) -> str:
+    """A plan file (YAML, JSON or TOML), validated, as the JSON text a :class:`RunSpec` keeps."""
+    from zmpbench.plan_file import load_plan, plan_to_dict
+
+    return json.dumps(plan_to_dict(load_plan(path)), sort_keys=True)

@@ -280,3 +280,24 @@ def test_walk_settings_from_set_and_from_a_walk_table_give_the_same_run_spec(tmp
     keys = {RunSpec.make("convolution_sum", mode="sim", sim=s).key for s in settings}
     assert len(keys) == 1
     assert RunSpec.make("convolution_sum", mode="sim").key not in keys
+
+
+def test_run_walks_a_plan_file_and_its_key_follows_the_plan(tmp_path):
+    from zmpbench.plan_file import load_plan, save_plan
+
+    example = PYPROJECT.parent / "docs" / "examples" / "turn_left_45.yaml"
+    plan = load_plan(example)
+    rows = []
+    for name, p in (
+        ("a.yaml", plan),
+        ("b.json", plan),
+        ("c.yaml", plan.with_dsp_durations([0.3] * len(plan.dsp_durations))),
+    ):
+        save_plan(p, tmp_path / name)
+        out = tmp_path / name.split(".")[0]
+        assert main(["run", "preview_control", "--mode", "model", "--plan-file",
+                     str(tmp_path / name), "--out", str(out), "--quiet", "--no-plots"]) == 0  # fmt: skip
+        rows.append(json.loads((out / "run.json").read_text()))
+    assert rows[0]["steps_planned"] == plan.n_swings
+    assert rows[0]["key"] == rows[1]["key"] != rows[2]["key"]
+    assert main(["run", "preview_control", "--mode", "model", "--plan-file", str(tmp_path)]) == 2

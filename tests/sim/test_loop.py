@@ -93,3 +93,18 @@ def test_replanning_from_the_kinematic_estimate_walks_the_paper_walk(generator):
     plan = simulate_walk(paper_plan(), generator, settings=WalkSettings().replace(max_time=2.0))
     n = len(plan)
     assert np.abs(res.com_target[:n] - plan.com_target).max() > 1e-5
+
+
+@pytest.mark.slow
+def test_a_turning_walk_from_a_plan_file_ends_where_the_plan_does():
+    """The 45 deg turning example of docs/plans.md, walked open loop: no fall, and the feet end
+    within 2 cm of the plan's last footsteps."""
+    from pathlib import Path
+
+    from zmpbench.plan_file import load_plan
+
+    plan = load_plan(Path(__file__).resolve().parents[2] / "docs/examples/turn_left_45.yaml")
+    res = simulate_walk(plan, "preview_control")
+    assert res.completed, res.fall_reason
+    end = np.array([f.position[:2] for f in plan.footsteps[-2:]]).mean(axis=0)
+    assert np.linalg.norm(res.sole_positions[-1].mean(axis=0)[:2] - end) < 0.02
