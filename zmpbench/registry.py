@@ -34,15 +34,14 @@ from __future__ import annotations
 
 import dataclasses
 import time
-import warnings
 from abc import ABC, abstractmethod
-from importlib.metadata import entry_points
 from typing import Any, ClassVar
 
 import numpy as np
 
 from zmpbench.errors import CapabilityError, ParameterError, UnknownGeneratorError
 from zmpbench.lipm import LIPM
+from zmpbench.plugins import load_entry_points
 from zmpbench.reference import ZmpReference
 from zmpbench.trajectory import Trajectory
 
@@ -258,24 +257,9 @@ def register(cls: type[PatternGenerator]) -> type[PatternGenerator]:
 
 def _load_entry_points() -> None:
     global _entry_points_loaded
-    if _entry_points_loaded:
-        return
-    _entry_points_loaded = True
-    for ep in entry_points(group=ENTRY_POINT_GROUP):
-        if ep.name in _registry:
-            continue
-        try:
-            cls = ep.load()
-        except Exception as exc:  # a broken plug-in must not hide the others
-            warnings.warn(f"generator plug-in {ep.name!r} failed to load: {exc}", stacklevel=2)
-            continue
-        if getattr(cls, "name", None) != ep.name:
-            warnings.warn(
-                f"generator plug-in {ep.name!r} loads {cls!r} whose name is "
-                f"{getattr(cls, 'name', None)!r}; registered under {ep.name!r}",
-                stacklevel=2,
-            )
-        _registry[ep.name] = cls
+    if not _entry_points_loaded:
+        _entry_points_loaded = True
+        load_entry_points(ENTRY_POINT_GROUP, _registry, PatternGenerator, "generator")
 
 
 def list_generators() -> list[str]:

@@ -14,10 +14,8 @@ table), :mod:`~zmpbench.robots.kinematics` (leg FK/IK, whole-body CoM),
 
 from __future__ import annotations
 
-import warnings
-from importlib.metadata import entry_points
-
 from zmpbench.errors import UnknownRobotError
+from zmpbench.plugins import load_entry_points
 from zmpbench.robots.base import (
     FootstepRegion,
     KinematicsError,
@@ -65,27 +63,9 @@ def register_robot(cls: type[Robot]) -> type[Robot]:
 
 def _load_entry_points() -> None:
     global _entry_points_loaded
-    if _entry_points_loaded:
-        return
-    _entry_points_loaded = True
-    for ep in entry_points(group=ENTRY_POINT_GROUP):
-        if ep.name in _registry:
-            continue
-        try:
-            cls = ep.load()
-        except Exception as exc:  # a broken plug-in must not hide the others
-            warnings.warn(f"robot plug-in {ep.name!r} failed to load: {exc}", stacklevel=2)
-            continue
-        if not (isinstance(cls, type) and issubclass(cls, Robot)):
-            warnings.warn(f"robot plug-in {ep.name!r} loads {cls!r}, not a Robot", stacklevel=2)
-            continue
-        if cls.name != ep.name:
-            warnings.warn(
-                f"robot plug-in {ep.name!r} loads {cls!r} whose name is {cls.name!r}; "
-                f"registered under {ep.name!r}",
-                stacklevel=2,
-            )
-        _registry[ep.name] = cls
+    if not _entry_points_loaded:
+        _entry_points_loaded = True
+        load_entry_points(ENTRY_POINT_GROUP, _registry, Robot, "robot")
 
 
 def list_robots() -> list[str]:

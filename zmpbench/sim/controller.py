@@ -123,7 +123,7 @@ from zmpbench.reference import ZmpReference, zmp_reference
 from zmpbench.registry import get_generator
 from zmpbench.robots import UnreachableError, get_robot
 from zmpbench.sim import swing
-from zmpbench.sim.settings import WalkSettings, split_flat
+from zmpbench.sim.settings import WalkSettings, with_options
 from zmpbench.trajectory import Trajectory
 
 #: Plan feet -> kinematics sides.
@@ -320,15 +320,7 @@ class WalkingController:
     ) -> None:
         if not isinstance(plan, FootstepPlan):
             raise ParameterError("plan", type(plan).__name__, "a FootstepPlan")
-        if settings is None:
-            settings = WalkSettings()
-        elif not isinstance(settings, WalkSettings):
-            raise ParameterError("settings", type(settings).__name__, "a WalkSettings")
-        changes, unknown = split_flat(flat)
-        if unknown:
-            name = sorted(unknown)[0]
-            raise ParameterError(name, unknown[name], "a walk setting (WalkSettings.paths())")
-        self.settings = settings = settings.replace(changes)
+        self.settings = settings = with_options(settings, flat)
         self.robot = get_robot(settings.robot) if robot is None else robot
         tm, sw, ch = settings.timing, settings.swing, settings.com_height
         self.physics_dt = tm.physics_dt

@@ -609,6 +609,26 @@ def _plain(value: Any) -> Any:
     return value
 
 
+def with_options(
+    settings: WalkSettings | None, options: Mapping[str, Any], label: str = "{name}"
+) -> WalkSettings:
+    """``settings`` (default :class:`WalkSettings()`) with ``options`` applied, by flat name or
+    dotted path; an option that is no setting is a :class:`ParameterError` named by ``label``
+    (``"{name}"`` replaced by the option's name)."""
+    if settings is None:
+        settings = WalkSettings()
+    elif not isinstance(settings, WalkSettings):
+        raise ParameterError("settings", type(settings).__name__, "a WalkSettings")
+    changes, unknown = split_flat(options)
+    if unknown:
+        name = sorted(unknown)[0]
+        raise ParameterError(
+            label.format(name=repr(name) if "[" in label else name), unknown[name],
+            "a walk setting: a dotted path of WalkSettings.paths() or a flat name of FLAT_NAMES",
+        )  # fmt: skip
+    return settings.replace(changes) if changes else settings
+
+
 def split_flat(options: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
     """``options`` split into (settings changes by flat name or dotted path, the rest)."""
     changes, rest = {}, {}
@@ -641,4 +661,5 @@ __all__ = [
     "WalkSettings",
     "servo_gain",
     "split_flat",
+    "with_options",
 ]

@@ -34,7 +34,6 @@ from typing import Any
 import numpy as np
 
 from zmpbench.checks import positive
-from zmpbench.errors import ParameterError
 from zmpbench.plan import FootstepPlan
 from zmpbench.reference import ZmpReference, zmp_reference
 from zmpbench.sim.controller import WalkingController
@@ -46,7 +45,7 @@ from zmpbench.sim.settings import (
     Push,
     WalkSettings,
     servo_gain,
-    split_flat,
+    with_options,
 )
 from zmpbench.sim.stabilizer import get_stabilizer
 from zmpbench.trajectory import Trajectory
@@ -185,7 +184,10 @@ def simulate_walk(
             :class:`ParameterError`.
     """
     t_start = time.perf_counter()
-    settings = _settings(settings, fall, {**dict(controller_options or {}), **flat})
+    options = {**dict(controller_options or {}), **flat}
+    settings = with_options(settings, options, "controller_options[{name}]")
+    if fall is not None:
+        settings = settings.replace(fall=fall)
     rng = np.random.default_rng(settings.disturbances.seed)
     ctrl = WalkingController(
         plan, generator_name, generator_params, settings, robot=robot, terrain=terrain,
@@ -276,25 +278,6 @@ def simulate_walk(
         versions=versions(settings.engine),
         replans=rec.replans,
     )
-
-
-def _settings(
-    settings: WalkSettings | None, fall: FallCriteria | None, flat: Mapping[str, Any]
-) -> WalkSettings:
-    if settings is None:
-        settings = WalkSettings()
-    elif not isinstance(settings, WalkSettings):
-        raise ParameterError("settings", type(settings).__name__, "a WalkSettings")
-    changes, unknown = split_flat(flat)
-    if unknown:
-        name = sorted(unknown)[0]
-        raise ParameterError(
-            f"controller_options[{name!r}]", unknown[name],
-            f"a walk setting, one of {sorted(WalkSettings.paths())} or a flat name",
-        )  # fmt: skip
-    if fall is not None:
-        changes["fall"] = fall
-    return settings.replace(changes) if changes else settings
 
 
 def _make_world(settings: WalkSettings, robot: Any, terrain: Any, gui: bool):
