@@ -188,3 +188,26 @@ def test_every_column_appears_once_in_the_tables(tmp_path):
         header = next(csv.reader(fh))
     assert len(header) == len(set(header)) and header.count("terrain") == 1
     assert [r["terrain.seed"] for r in read_table(tmp_path)] == [None, 1]
+
+
+def test_any_walk_setting_is_a_grid_axis():
+    """sim.<part>.<field> axes (and the flat names of earlier versions) vary the walk settings of
+    sim runs: one spec per value, each recording its value, with distinct keys."""
+    from analysis.sweep import grid_specs
+
+    specs = grid_specs(
+        ["convolution_sum"], grid={"sim.swing.height": ["0.015", "0.03"],
+                                   "sim.feedback.estimator": ["kinematic", "ground_truth"]},
+        mode="sim",
+    )  # fmt: skip
+    assert len(specs) == 4 and len({s.key for s in specs}) == 4
+    assert {(s.sim.swing.height, s.sim.feedback.estimator) for s in specs} == {
+        (h, e) for h in (0.015, 0.03) for e in ("kinematic", "ground_truth")
+    }
+    assert {s.identity()["sim.swing.height"] for s in specs} == {0.015, 0.03}
+    flat = grid_specs(["convolution_sum"], grid={"sim.swing_height": ["0.015"]}, mode="sim")
+    assert flat[0].sim == specs[0].sim.replace({"feedback.estimator": "kinematic"})
+    with pytest.raises(ParameterError, match="sim.swing.heigth"):
+        grid_specs(["convolution_sum"], grid={"sim.swing.heigth": ["0.1"]}, mode="sim")
+    with pytest.raises(ParameterError, match="swing.height"):
+        grid_specs(["convolution_sum"], grid={"sim.swing.height": ["1.5"]}, mode="sim")
