@@ -284,11 +284,11 @@ class PlanSettings:
         if self.shape not in SHAPES:
             raise ParameterError("plan.shape", self.shape, f"one of {list(SHAPES)}")
 
-    def height(self) -> float:
-        """The CoM height H used [m]."""
+    def height(self, robot: str = "hoap2") -> float:
+        """The CoM height H used [m]: ``com_height``, or the walking CoM height of ``robot``."""
         if self.com_height is not None:
             return self.com_height
-        return robot_com_height()
+        return robot_com_height(robot)
 
     def walk_kwargs(self) -> dict[str, Any]:
         """Keywords of :meth:`FootstepPlan.straight_walk` (and of a terrain's planner)."""
@@ -310,11 +310,11 @@ SimSettings = WalkSettings
 
 
 @cache
-def robot_com_height() -> float:
-    """The HOAP-2's walking CoM height [m] (imports the simulation package, hence PyBullet)."""
-    from zmpbench.sim.controller import walking_com_height
+def robot_com_height(robot: str = "hoap2") -> float:
+    """A registered robot's walking CoM height [m] (HOAP-2: 0.2363 m)."""
+    from zmpbench.robots import get_robot
 
-    return walking_com_height()[0]
+    return get_robot(robot).walking_com_height()[0]
 
 
 def _items(mapping: Mapping[str, Any] | Iterable[tuple[str, Any]] | None) -> tuple:
@@ -468,7 +468,7 @@ def build_plan(spec: RunSpec) -> FootstepPlan:
             final_rest=s.final_rest,
         )
     if s.dsp_duration is None:
-        plan = plan.with_dsp_from_jerk_bound(s.max_jerk, s.max_com_speed, s.height())
+        plan = plan.with_dsp_from_jerk_bound(s.max_jerk, s.max_com_speed, _height(spec))
     return plan
 
 
@@ -484,7 +484,7 @@ def _metrics_of(summary_: Mapping[str, Any], sources: Sequence[str]) -> dict[str
 def _run_model(spec: RunSpec) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     plan = build_plan(spec)
     reference = zmp_reference(plan, spec.plan.dt, spec.plan.shape)
-    model = LIPM(spec.plan.height())
+    model = LIPM(_height(spec))
     traj = get_generator(spec.generator, **dict(spec.params)).generate(reference, model)
     row: dict[str, Any] = {"status": "planned", "error": None, "fall_reason": None}
     row.update(_metrics_of(summary(traj, include_params=False), ("model", "walk")))
@@ -498,6 +498,11 @@ def _run_model(spec: RunSpec) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     return _finish(spec, row, traj.params), traces
 
 
+def _height(spec: RunSpec) -> float:
+    """The run's CoM height: the plan's, or the walking CoM height of the run's robot."""
+    return spec.plan.height(spec.sim.robot if spec.mode == "sim" else "hoap2")
+
+
 def walk_settings(spec: RunSpec) -> WalkSettings:
     """The walk settings a sim-mode run uses: ``spec.sim`` with the plan's generator period,
     CoM height and reference shape and the run's seed."""
@@ -505,7 +510,7 @@ def walk_settings(spec: RunSpec) -> WalkSettings:
         {
             "timing.generator_dt": spec.plan.dt,
             "disturbances.seed": spec.seed,
-            "com_height.height": spec.plan.height(),
+            "com_height.height": _height(spec),
             "reference_shape": spec.plan.shape,
         }
     )
