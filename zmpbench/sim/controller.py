@@ -116,60 +116,28 @@ from scipy.interpolate import CubicSpline
 
 from zmpbench.checks import in_range, positive
 from zmpbench.errors import ParameterError
-from zmpbench.frames import Frame, matrix_rpy, trajectory_frame
+from zmpbench.frames import Frame, trajectory_frame
 from zmpbench.lipm import LIPM
 from zmpbench.plan import FootstepPlan
 from zmpbench.reference import ZmpReference, zmp_reference
 from zmpbench.registry import get_generator
 from zmpbench.robots import UnreachableError, get_robot
-from zmpbench.sim import swing
-from zmpbench.sim.settings import WalkSettings, with_options
+from zmpbench.sim.feet import FeetPlanning, rpy_matrices
+from zmpbench.sim.settings import ComHeightSettings, WalkSettings, with_options
 from zmpbench.trajectory import Trajectory
 
 #: Plan feet -> kinematics sides.
 SIDES = {"left": "L", "right": "R"}
-FEET = ("left", "right")
 #: Share of the feet's height difference the CoM target has risen in double support (module
-#: docstring): 0 = H above the lower foot, 1 = above the higher.
-DEFAULT_COM_RISE_FRACTION = 0.35
-#: CoM lift [m] added during the single support of a swing up, peaking at mid-swing (module
-#: docstring).
-DEFAULT_SWING_UP_COM_LIFT_M = 0.015
-#: The same for a swing down [m].
-DEFAULT_SWING_DOWN_COM_LIFT_M = 0.005
-#: Share of the single support (from lift-off) over which the CoM passes to the next level.
-DEFAULT_COM_BLEND_SHARE = 1.0
-#: Shares of the swing without horizontal motion after lift-off (when the sole passes over an
-#: edge up: toe clearance) and before landing (an edge down: heel clearance).
-DEFAULT_SWING_WINDOW = (0.1, 0.2)
-#: Toe-down pitch of the sole from the horizontal at the peak of a swing up [deg] (module
-#: docstring).
-DEFAULT_SWING_TOE_PITCH_DEG = 28.0
-#: Swing phase at which that pitch peaks.
-DEFAULT_SWING_TOE_PEAK = 0.28
-#: Swing phase by which that pitch is gone.
-DEFAULT_SWING_TOE_END = 0.7
-#: How long before lift-off the heel of a swing up starts to rise, as a share of the swing's
-#: duration.
-DEFAULT_HEEL_OFF_SHARE = 0.1
-#: Swing phase by which a swing up has done its vertical travel.
-DEFAULT_SWING_RISE_END = 0.45
-#: Toe-down pitch added to a swing down or across at 30 % of the swing [deg] (module docstring).
-DOWN_SWING_TOE_PITCH_DEG = 10.0
-#: Swing phase at which that pitch peaks.
-DOWN_SWING_TOE_PEAK = 0.3
-#: Most the controller raises a swing's clearance bump above ``swing_height`` [m].
-MAX_EXTRA_SWING_M = 0.1
-#: A rise of the terrain under the sole's path by more than this between samples 2 mm apart
-#: counts as an edge [m] (a slope would need 26 deg).
-EDGE_STEP_M = 0.001
+#: docstring): 0 = H above the lower foot, 1 = above the higher (``ComHeightSettings``).
+DEFAULT_COM_RISE_FRACTION = ComHeightSettings().rise_fraction
 
 
 def com_height_schedule(
     plan: FootstepPlan,
     t: np.ndarray,
     rise_fraction: float = DEFAULT_COM_RISE_FRACTION,
-    blend_share: float = DEFAULT_COM_BLEND_SHARE,
+    blend_share: float = 1.0,
     up_lift: float = 0.0,
     down_lift: float = 0.0,
 ) -> np.ndarray:
@@ -202,23 +170,6 @@ def com_height_schedule(
         if extra > 0.0:
             during = (t >= t0) & (t <= t1)
             out[during] += extra * np.sin(math.pi * (t[during] - t0) / (t1 - t0)) ** 2
-    return out
-
-
-def rpy_matrices(rpy: np.ndarray) -> np.ndarray:
-    """Vectorised ``Rz(yaw) Ry(pitch) Rx(roll)`` for rows (roll, pitch, yaw), shape (n, 3, 3)."""
-    r, p, y = np.asarray(rpy, dtype=float).T
-    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
-    out = np.empty((r.size, 3, 3))
-    out[:, 0, 0] = cy * cp
-    out[:, 0, 1] = cy * sp * sr - sy * cr
-    out[:, 0, 2] = cy * sp * cr + sy * sr
-    out[:, 1, 0] = sy * cp
-    out[:, 1, 1] = sy * sp * sr + cy * cr
-    out[:, 1, 2] = sy * sp * cr - cy * sr
-    out[:, 2, 0] = -sp
-    out[:, 2, 1] = cp * sr
-    out[:, 2, 2] = cp * cr
     return out
 
 
@@ -286,7 +237,7 @@ class IKFailure:
     message: str
 
 
-class WalkingController:
+class WalkingController(FeetPlanning):
     """Plans the whole walk once ("plan once, then read the plan") and serves joint targets;
     with ``feedback.mode = "replan"`` the control loop (:mod:`zmpbench.sim.loop`) re-plans the
     CoM from the measured state and solves the IK online from :attr:`knot_feet`.
@@ -421,188 +372,6 @@ class WalkingController:
         )
         self.com_samples = np.column_stack([com, com_z])
         self.com_spline = CubicSpline(times, self.com_samples, bc_type="clamped", axis=0)
-
-    # -- feet ---------------------------------------------------------------------------------
-    @property
-    def swing_shapes(self) -> list[tuple[float, tuple[float, float] | None]]:
-        """Per swing: its clearance bump height [m] and its travel windows (None: the level
-        raised-cosine swing of :func:`swing.swing_positions`, bump ``swing_height``).
-
-        With a terrain, a swing whose path crosses an edge up gets ``swing_window[0]``, an edge
-        down ``swing_window[1]`` (an edge: the highest terrain under the sole rises or falls by
-        more than ``EDGE_STEP_M`` between path samples 2 mm apart); the bump starts at
-        ``swing_height`` and grows by 5 mm until the sole's lowest point stays at least half the
-        nominal bump ``swing_height * c(u)`` above the terrain for ``u`` in [0.1, 0.9]
-        (:meth:`swing_clearance`), at most by ``MAX_EXTRA_SWING_M``.
-        """
-        cached = getattr(self, "_swing_shapes", None)
-        if cached is not None:
-            return cached
-        fs = self.plan.footsteps
-        out: list[tuple[float, tuple[float, float] | None]] = []
-        self._swing_shapes = out
-        for j in range(self.plan.n_swings):
-            src, dst = fs[j], fs[j + 2]
-            z0, z1 = src.position[2], dst.position[2]
-            level = abs(z1 - z0) < 1e-9 and abs(src.pitch) + abs(src.roll) < 1e-12
-            up = down = False
-            if self.terrain is not None:
-                profile = self._profile_under_path(src, dst)
-                d = np.diff(profile)
-                up, down = bool(np.any(d > EDGE_STEP_M)), bool(np.any(d < -EDGE_STEP_M))
-                level = level and not (up or down) and float(np.nanmax(profile)) <= z0 + 1e-9
-            windows = (self.swing_window[0] if up else 0.0, self.swing_window[1] if down else 0.0)
-            out.append((self.swing_height, None if level else windows))
-            if self.terrain is None or level:
-                continue
-            h = self.swing_height
-            while h < self.swing_height + MAX_EXTRA_SWING_M - 1e-12:
-                out[j] = (h, windows)
-                u, margin = self.swing_clearance(j)
-                need = 0.5 * self.swing_height * swing.clearance(u)[0]
-                if np.all(margin >= need - 1e-12):
-                    break
-                h += 0.005
-            out[j] = (h, windows)
-        return out
-
-    def swing_clearance(self, j: int, n: int = 81) -> tuple[np.ndarray, np.ndarray]:
-        """Phases ``u`` (in [0.1, 0.9]) and the lowest sole point's height above the terrain [m]
-        at each, for swing ``j`` (sole sampled on an 11 x 3 grid, the pads' radius ignored)."""
-        u = np.linspace(0.1, 0.9, n)
-        pos, rot = self._swing_pose(j, u)
-        shape = self.plan.foot_shape
-        gx, gy = np.meshgrid(
-            np.linspace(-shape.length / 2, shape.length / 2, 11),
-            np.linspace(-shape.width / 2, shape.width / 2, 3),
-        )
-        local = np.column_stack([gx.ravel(), gy.ravel(), np.zeros(gx.size)])
-        pts = pos[:, None, :] + np.einsum("nij,mj->nmi", rot, local)
-        ground = self.terrain.height(pts[..., 0], pts[..., 1])
-        return u, np.nanmin(pts[..., 2] - ground, axis=1)
-
-    def _check_heel_off(self) -> None:
-        """The heel-off of every swing up must fit in the double support before its lift-off."""
-        b = self.phase_times
-        for j in range(self.plan.n_swings):
-            if not self.is_swing_up(j):
-                continue
-            dsp, ssp = float(b[2 * j + 2] - b[2 * j + 1]), float(b[2 * j + 3] - b[2 * j + 2])
-            if self.heel_off_share * ssp > dsp + 1e-9:
-                raise ParameterError(
-                    "heel_off_share", self.heel_off_share,
-                    f"<= {dsp / ssp:.4f} (swing {j}'s double support, {dsp:.4f} s, over its "
-                    f"single support, {ssp:.4f} s): the heel-off must fit in the double support",
-                )  # fmt: skip
-
-    def is_swing_up(self, j: int) -> bool:
-        """Whether swing ``j`` lands higher than it lifts off (module docstring: heel-off)."""
-        fs = self.plan.footsteps
-        return fs[j + 2].position[2] > fs[j].position[2] + 1e-9
-
-    def _swing_angles_t(self, j: int) -> tuple[Frame, np.ndarray, np.ndarray]:
-        """Swing ``j``'s frame T and its lift-off and landing (roll, pitch, yaw) in T."""
-        fs = self.plan.footsteps
-        src, dst = fs[j], fs[j + 2]
-        frame = self.segment_frames()[j][2]
-        a0 = np.array(matrix_rpy(frame.rotation_from_world(_rpy(src))))
-        a1 = np.array(matrix_rpy(frame.rotation_from_world(_rpy(dst))))
-        a1[2] = a0[2] + math.remainder(a1[2] - a0[2], 2 * math.pi)
-        return frame, a0, a1
-
-    def toe_off_amplitude(self, j: int) -> float:
-        """Toe-down pitch [rad] swing up ``j`` adds at its peak: ``swing_toe_pitch_deg`` from the
-        horizontal, less the sole's own pitch there (toe-up on an upslope: more); >= 0."""
-        _, a0, a1 = self._swing_angles_t(j)
-        window = self.swing_shapes[j][1] or (0.0, 0.0)
-        v = (self.swing_toe_peak - window[0]) / (1.0 - window[0] - window[1])
-        s, _ = swing.raised_cosine(min(1.0, max(0.0, v)))
-        nominal = a0[1] + (a1[1] - a0[1]) * float(s[0])
-        return max(0.0, self.swing_toe_pitch - nominal)
-
-    def toe_off_profile(self, j: int, u: np.ndarray) -> np.ndarray:
-        """Toe-down pitch [rad] of swing up ``j`` at swing phases ``u`` (negative: before
-        lift-off, the heel-off in the double support)."""
-        bump = swing.toe_off_bump(u, -self.heel_off_share, self.swing_toe_peak, self.swing_toe_end)
-        return self.toe_off_amplitude(j) * bump
-
-    def _swing_pose(self, j: int, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """World sole-centre positions (n, 3) and rotations (n, 3, 3) of swing ``j`` at phases
-        ``u``, computed in the step's T frame (module docstring)."""
-        fs = self.plan.footsteps
-        src, dst = fs[j], fs[j + 2]
-        frame, a0, a1 = self._swing_angles_t(j)
-        p0 = frame.from_world(np.asarray(src.position))
-        p1 = frame.from_world(np.asarray(dst.position))
-        h, window = self.swing_shapes[j]
-        if window is None:
-            path = swing.swing_positions(p0, p1, h, u)
-            ang = swing.swing_angles(a0, a1, u)
-            return frame.to_world(path), frame.rotation @ rpy_matrices(ang)
-        uu = np.atleast_1d(np.asarray(u, dtype=float))
-        v = np.clip((uu - window[0]) / (1.0 - window[0] - window[1]), 0.0, 1.0)
-        ang = swing.swing_angles(a0, a1, v)
-        if self.is_swing_up(j):
-            path = swing.terrain_swing_positions(p0, p1, h, uu, window, self.swing_rise_end)
-            path, rot = swing.pitch_about(
-                path, rpy_matrices(ang), self.toe_off_profile(j, uu), self.toe_pivot
-            )
-            return frame.to_world(path), frame.rotation @ rot
-        path = swing.terrain_swing_positions(p0, p1, h, uu, window)
-        bump = swing.toe_off_bump(uu, 0.0, DOWN_SWING_TOE_PEAK, 1.0)
-        ang[:, 1] += math.radians(DOWN_SWING_TOE_PITCH_DEG) * bump
-        return frame.to_world(path), frame.rotation @ rpy_matrices(ang)
-
-    def _profile_under_path(self, src, dst) -> np.ndarray:
-        """Highest terrain point [m] under the sole at each sample (2 mm apart) of the straight
-        horizontal path from ``src`` to ``dst``."""
-        shape = self.plan.foot_shape
-        hl, hw = shape.length / 2.0, shape.width / 2.0
-        a, b = np.asarray(src.position[:2]), np.asarray(dst.position[:2])
-        n = max(2, int(np.linalg.norm(b - a) / 0.002) + 1)
-        s = np.linspace(0.0, 1.0, n)
-        yaw = src.yaw + (dst.yaw - src.yaw) * s
-        gx, gy = np.meshgrid(np.linspace(-hl, hl, 50), np.linspace(-hw, hw, 5))
-        gx, gy = gx.ravel(), gy.ravel()
-        cx = a[0] + (b[0] - a[0]) * s
-        cy = a[1] + (b[1] - a[1]) * s
-        px = cx[:, None] + np.cos(yaw)[:, None] * gx - np.sin(yaw)[:, None] * gy
-        py = cy[:, None] + np.sin(yaw)[:, None] * gx + np.cos(yaw)[:, None] * gy
-        return np.nanmax(self.terrain.height(px, py), axis=1)
-
-    def feet_poses(self, t: np.ndarray) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-        """Sole-centre positions (n, 3) [m] and rotations (n, 3, 3) of each foot at times ``t``."""
-        t = np.asarray(t, dtype=float)
-        fs = self.plan.footsteps
-        b = self.phase_times
-        out: dict[str, tuple[np.ndarray, np.ndarray]] = {}
-        for foot in FEET:
-            first = next(i for i in (0, 1) if fs[i].foot == foot)
-            pos = np.tile(np.asarray(fs[first].position), (t.size, 1))
-            rpy = np.tile([fs[first].roll, fs[first].pitch, fs[first].yaw], (t.size, 1))
-            rot = rpy_matrices(rpy)
-            for j in range(self.plan.n_swings):
-                dst = fs[j + 2]
-                if dst.foot != foot:
-                    continue
-                t_lift, t_land = float(b[2 * j + 2]), float(b[2 * j + 3])
-                after = t >= t_land
-                pos[after] = dst.position
-                rot[after] = rpy_matrices(np.array([[dst.roll, dst.pitch, dst.yaw]]))[0]
-                u_all = (t - t_lift) / (t_land - t_lift)
-                heel = (u_all >= -self.heel_off_share) & (t < t_lift)
-                if self.heel_off_share > 0 and self.is_swing_up(j) and np.any(heel):
-                    # the heel-off: the foot still at its footstep, pitched about its front pads
-                    pos[heel], rot[heel] = swing.pitch_about(
-                        pos[heel], rot[heel], self.toe_off_profile(j, u_all[heel]),
-                        self.toe_pivot,
-                    )  # fmt: skip
-                during = (t >= t_lift) & (t < t_land)
-                if not np.any(during):
-                    continue
-                pos[during], rot[during] = self._swing_pose(j, u_all[during])
-            out[foot] = (pos, rot)
-        return out
 
     def sole_pose(self, foot: str, t: float) -> np.ndarray:
         """The commanded sole-centre pose (4x4, world) of ``foot`` at time ``t`` [s]."""
@@ -788,10 +557,6 @@ class WalkingController:
         p = self.knot_pelvis[0]
         r = self.knot_pelvis_rot[0]
         return float(p[0]), float(p[1]), math.atan2(r[1, 0], r[0, 0])
-
-
-def _rpy(f) -> np.ndarray:
-    return rpy_matrices(np.array([[f.roll, f.pitch, f.yaw]]))[0]
 
 
 __all__ = [
