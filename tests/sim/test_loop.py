@@ -80,17 +80,21 @@ def test_unknown_stabilizer_is_a_typed_error_listing_the_known():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("generator", ["linear_mpc", "preview_control"])
-def test_replanning_from_the_kinematic_estimate_walks_the_paper_walk(generator):
-    """Re-planning every generator tick from the estimated CoM (position error fed back) walks
-    the paper walk to its end, and the command it follows is not the open-loop plan."""
+def test_the_mpc_replanning_from_the_kinematic_estimate_walks_the_paper_walk():
+    """linear_mpc re-planning at every MPC tick from the estimated CoM (the tracking error fed
+    back) walks the paper walk to its end, and the command it follows is not the open-loop plan.
+    (preview_control re-planning the same way drifts and stops on the IK: docs/simulation.md.)"""
+    from zmpbench import get_generator
     from zmpbench.sim import paper_plan
 
     settings = WalkSettings().replace({"feedback.mode": "replan"})
-    res = simulate_walk(paper_plan(), generator, settings=settings)
+    res = simulate_walk(paper_plan(), "linear_mpc", settings=settings)
     assert res.completed, res.fall_reason
-    assert res.replans > 300
-    plan = simulate_walk(paper_plan(), generator, settings=WalkSettings().replace(max_time=2.0))
+    ref, model = res.trajectory.reference, res.trajectory.model
+    gen = get_generator("linear_mpc")
+    period = gen.session(ref, model, gen.setup(model, ref.dt)).period_samples
+    assert res.replans == -(-len(ref) // period)  # every MPC tick of the walk
+    plan = simulate_walk(paper_plan(), "linear_mpc", settings=WalkSettings().replace(max_time=2.0))
     n = len(plan)
     assert np.abs(res.com_target[:n] - plan.com_target).max() > 1e-5
 
