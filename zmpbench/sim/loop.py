@@ -6,7 +6,8 @@ At every control tick (``timing.control_dt``, default every physics step):
 
 1. **sense**: the last :class:`~zmpbench.sim.world.Measurement`;
 2. **estimate**: the estimator's :class:`~zmpbench.sim.estimation.StateEstimate`, only when
-   something reads it (re-planning, or a stabilizer that is not the identity);
+   something reads it: every control tick for a stabilizer that is not the identity, every IK
+   period (and at each generator tick) for re-planning;
 3. **plan**: open loop reads the plan computed once (:class:`WalkingController`); with
    ``feedback.mode = "replan"``, at each generator tick the generator's session plans the tick
    from the estimated CoM (:class:`OnlineTargets`);
@@ -252,6 +253,9 @@ def run_loop(
     estimate = None
     estimates: list = []
     needs_estimate = replan or (online and stabilizer.needs_estimate)
+    # a stabilizer reads the estimate at every control tick; re-planning alone at the IK period
+    # (the estimator's model CoM costs ~1 ms, and the velocity filter needs no more)
+    estimate_every = every if (online and stabilizer.needs_estimate) else settings.timing.ik_every
 
     def stabilize(t: float, c: np.ndarray) -> np.ndarray:
         return stabilizer.correct(t, c, estimate)
@@ -260,7 +264,7 @@ def run_loop(
     for k in range(n):
         t_start = k * dt
         if k % every == 0:
-            if needs_estimate:
+            if needs_estimate and (k % estimate_every == 0 or (replan and k % gen_every == 0)):
                 estimate = estimator.update(t_start, meas, world)
             if online:
                 if replan and k % gen_every == 0:

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -122,6 +123,14 @@ class PyBulletWorld(World):
         self._legs = [self.joint_index[n] for n in self.leg_joint_names]
         self._push: tuple[float, float, float] | None = None
         self.steps = 0
+        # the per-step calls, bound once (the client wrapper builds a partial on every access)
+        cid = c._client
+        self._step = partial(p.stepSimulation, physicsClientId=cid)
+        self._contacts = partial(p.getContactPoints, physicsClientId=cid)
+        self._link_states = partial(p.getLinkStates, physicsClientId=cid)
+        self._base = partial(p.getBasePositionAndOrientation, physicsClientId=cid)
+        self._joint_states = partial(p.getJointStates, physicsClientId=cid)
+        self._motor = partial(p.setJointMotorControl2, physicsClientId=cid)
 
     # -- the World interface -------------------------------------------------------------------
     def reset_pose(
@@ -171,7 +180,7 @@ class PyBulletWorld(World):
         return base
 
     def set_leg_targets(self, q: np.ndarray, qd: np.ndarray) -> None:
-        control, body, mode = self.client.setJointMotorControl2, self.body, p.POSITION_CONTROL
+        control, body, mode = self._motor, self.body, p.POSITION_CONTROL
         kp, kd, tau, vmax = (
             self.position_gain,
             self.velocity_gain,
@@ -188,40 +197,33 @@ class PyBulletWorld(World):
         c.applyExternalForce(self.body, -1, force, at, p.WORLD_FRAME)
 
     def step(self, n: int = 1) -> None:
+        step = self._step
         for _ in range(n):
-            self.client.stepSimulation()
+            step()
         self.steps += n
 
     def read(self) -> Measurement:
-        c, body = self.client, self.body
+        body = self.body
         forces = np.zeros(len(self.pads))
         illegal = None
         for ground in self.ground_bodies:
-            for pt in c.getContactPoints(bodyA=body, bodyB=ground):
+            for pt in self._contacts(bodyA=body, bodyB=ground):
                 slot = self._pad_slot.get(pt[3])
                 if slot is not None:
                     forces[slot] += pt[9]
                 elif pt[3] not in self._allowed and illegal is None:
                     illegal = self._names.get(pt[3], str(pt[3]))
-        states = c.getLinkStates(body, self._state_links, computeForwardKinematics=True)
+        states = self._link_states(body, self._state_links, computeForwardKinematics=True)
         pos = np.array([s[0] for s in states])
         frames = np.array([s[4] for s in states])
-        base_pos, base_orn = c.getBasePositionAndOrientation(body)
+        base_pos, base_orn = self._base(body)
         nm = len(self._massive)
         com = (self._masses @ pos[:nm] + self._base_mass * np.asarray(base_pos)) / self.total_mass
-        js = c.getJointStates(body, self._joints)
+        js = np.array([(s[0], s[1], s[3]) for s in self._joint_states(body, self._joints)])
         return Measurement(
-            pad_forces=forces,
-            pad_positions=frames[self._sl_pads],
-            sole_positions=frames[self._sl_soles],
-            com=com,
-            base_position=np.asarray(base_pos),
-            base_orientation=base_orn,
-            joint_angles=np.array([s[0] for s in js]),
-            joint_velocities=np.array([s[1] for s in js]),
-            joint_torques=np.array([s[3] for s in js]),
-            illegal_contact=illegal,
-        )
+            forces, frames[self._sl_pads], frames[self._sl_soles], com, np.asarray(base_pos),
+            base_orn, js[:, 0], js[:, 1], js[:, 2], illegal,
+        )  # fmt: skip
 
     def imu(self) -> tuple[np.ndarray, np.ndarray]:
         c = self.client

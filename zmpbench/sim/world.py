@@ -17,9 +17,10 @@ from types import TracebackType
 import numpy as np
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class Measurement:
     """What the sensors and the simulated body give after one physics step (world frame).
+    (A plain slotted record, not frozen: one is made per physics step.)
 
     Attributes:
         pad_forces: normal force of each pad [N], (8,): left FL FR RL RR, right FL FR RL RR.
