@@ -135,20 +135,20 @@ class HoapWorld(PyBulletWorld):
         """Current position targets (rad)."""
         return dict(self._targets)
 
-    def _joint_states(self) -> list:
+    def _named_joint_states(self) -> list:
         return self.client.getJointStates(self.body, [self.joint_index[n] for n in JOINT_NAMES])
 
     def joint_angles(self) -> dict[str, float]:
         """Joint angles (rad) by name."""
-        return {n: s[0] for n, s in zip(JOINT_NAMES, self._joint_states(), strict=True)}
+        return {n: s[0] for n, s in zip(JOINT_NAMES, self._named_joint_states(), strict=True)}
 
     def joint_velocities(self) -> dict[str, float]:
         """Joint velocities (rad/s) by name."""
-        return {n: s[1] for n, s in zip(JOINT_NAMES, self._joint_states(), strict=True)}
+        return {n: s[1] for n, s in zip(JOINT_NAMES, self._named_joint_states(), strict=True)}
 
     def joint_torques(self) -> dict[str, float]:
         """Motor torques (N m) applied during the last step, by name."""
-        return {n: s[3] for n, s in zip(JOINT_NAMES, self._joint_states(), strict=True)}
+        return {n: s[3] for n, s in zip(JOINT_NAMES, self._named_joint_states(), strict=True)}
 
     # --- poses ----------------------------------------------------------------------------
     def link_pose(self, name: str) -> np.ndarray:
