@@ -9,7 +9,9 @@ Run ``python benchmarks/sim_walk.py [--generator NAME] [--out benchmarks/results
   (same :class:`~zmpbench.sim.pybullet_world.PyBulletWorld` settings, same initial pose, constant
   targets) for the same number of physics steps. Target: <= 1.30;
 * the control loop's own cost per tick [us] = (the loop's wall time - bare physics) / ticks:
-  sensing, targets, recording and fall checks, what a faster engine leaves as the larger share.
+  sensing, targets, recording and fall checks, what a faster engine leaves as the larger share;
+* the same ratio and the real-time factor in CPU time (``time.process_time``), which other
+  processes on the machine do not inflate the way they inflate wall time.
 
 With ``--replan`` a second table does the same for ``linear_mpc`` re-planning from the kinematic
 estimate at every MPC tick (``feedback.mode = "replan"``).
@@ -36,34 +38,41 @@ from zmpbench.sim.pybullet_world import PyBulletWorld
 from zmpbench.sim.settings import WalkSettings, servo_gain
 
 
-def bare_physics(ctrl: WalkingController, n_steps: int, settings: WalkSettings) -> float:
-    """Wall time [s] of ``n_steps`` bare physics steps of the same world, from the same pose."""
+def bare_physics(
+    ctrl: WalkingController, n_steps: int, settings: WalkSettings
+) -> tuple[float, float]:
+    """Wall and CPU time [s] of ``n_steps`` bare physics steps of the same world, same pose."""
     with PyBulletWorld(
         ctrl.robot, timestep=ctrl.physics_dt, position_gain=servo_gain(settings)
     ) as w:
         w.reset_pose(ctrl.initial_joint_angles(), base_pose=ctrl.initial_base())
         step = w.client.stepSimulation
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         for _ in range(n_steps):
             step()
-        return time.perf_counter() - t0
+        return time.perf_counter() - t0, time.process_time() - c0
 
 
 def measure(generator: str, settings: WalkSettings, repeat: int) -> dict[str, float]:
     """Medians over ``repeat`` walks (after one warm-up) of the walk and of bare physics."""
     plan = paper_plan()
     simulate_walk(plan, generator, settings=settings)  # warm-up
-    walks, bares = [], []
+    walks, bares, cpu_walks, cpu_bares = [], [], [], []
     for _ in range(repeat):
+        c0 = time.process_time()
         res = simulate_walk(plan, generator, settings=settings)
+        cpu_walks.append(time.process_time() - c0)
         assert res.completed and not res.fell, res.fall_reason
         walks.append(res)
         ctrl = WalkingController(plan, generator, settings=settings)
-        bares.append(bare_physics(ctrl, len(res), settings))
+        wall, cpu = bare_physics(ctrl, len(res), settings)
+        bares.append(wall)
+        cpu_bares.append(cpu)
     n = len(walks[0])
     out = {k: statistics.median(r.timings[k] for r in walks) for k in walks[0].timings}
     out.update(
         wall=statistics.median(r.wall_time_s for r in walks), bare=statistics.median(bares),
+        cpu_walk=statistics.median(cpu_walks), cpu_bare=statistics.median(cpu_bares),
         sim_t=walks[0].duration, n=n, swings=walks[0].plan.n_swings,
         ticks=n / settings.timing.control_every, replans=walks[0].replans,
     )  # fmt: skip
@@ -82,6 +91,9 @@ def table(title: str, m: dict[str, float]) -> list[str]:
         f"| real-time factor (simulated s / wall s) | {m['sim_t'] / wall:.2f} |",
         f"| bare physics, same world, same steps | {bare:.2f} s ({bare / n * 1e6:.0f} us/step) |",
         f"| walk / bare physics | {wall / bare:.3f} (target <= 1.30) |",
+        f"| the same in CPU time (robust to other load) | {m['cpu_walk'] / m['cpu_bare']:.3f} "
+        f"({m['cpu_walk']:.2f} s / {m['cpu_bare']:.2f} s) |",
+        f"| real-time factor in CPU time | {m['sim_t'] / m['cpu_walk']:.2f} |",
         f"| the loop's own cost per control tick | {loop_us:.0f} us ({int(m['ticks'])} ticks) |",
         f"| of which: generation | {m['generation']:.3f} s |",
         f"| of which: IK (5 ms knots) and splines, ahead | {m['ik']:.3f} s |",
