@@ -4,7 +4,7 @@
 difference, named by its key path (``walks.stairs_up.zmp_error_rms_x_m``, ``series.com_m[12]``):
 a number that differs by more than the tolerance, any other value that differs (text, booleans,
 ``null``), a key or list item that only one side has. Keys in :data:`TIMING_KEYS` (wall time and
-the machine, which differ between two runs of the same code) are skipped wherever they appear, on
+the machine and the library versions, which differ between two runs of the same code) are skipped wherever they appear, on
 either side.
 
 The tolerance: numbers ``a``, ``b`` are equal when ``|a - b| <= tol * max(1, |a|, |b|)``, with
@@ -27,7 +27,7 @@ from analysis.runs import TIMING_COLUMNS
 #: Default tolerance of :func:`differences` (module docstring).
 TOLERANCE = 1e-9
 #: Keys that measure the machine, not the result: skipped on both sides.
-TIMING_KEYS = frozenset(TIMING_COLUMNS) | {"wall_s", "machine", "timings"}
+TIMING_KEYS = frozenset(TIMING_COLUMNS) | {"wall_s", "machine", "timings", "versions"}
 
 
 def numbers_equal(a: float, b: float, tol: float = TOLERANCE) -> bool:

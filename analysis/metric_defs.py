@@ -554,6 +554,8 @@ WALK_INFO = (
     "ik_dt_s",
     "swing_height_m",
     "claims",
+    "settings",
+    "versions",
 )
 
 
@@ -701,7 +703,9 @@ def walk_summary(
     (``result.trajectory``), and :data:`WALK_INFO`: ``generator``, ``fall_reason``,
     ``jerk_bound_m_s3`` (the bound checked, ``jerk_bound``),
     ``jerk_filter`` (its description), ``com_height_m``, ``generator_dt_s``, ``physics_dt_s``,
-    ``ik_dt_s``, ``swing_height_m``, and ``claims``: ``walks_min_steps_without_falling``
+    ``ik_dt_s``, ``swing_height_m``, ``settings`` (every walk setting, nested: the record of the
+    run), ``versions`` (Python, zmpbench, the engine, the numerical libraries), and
+    ``claims``: ``walks_min_steps_without_falling``
     (completed, no fall, at least ``min_steps`` steps), ``zmp_inside_in_single_support``
     (``meas_zmp_inside_share_ss == 1``), ``jerk_within_bound`` (both axes), each a bool.
     """
@@ -724,6 +728,8 @@ def walk_summary(
             "swing_height_m": result.swing_height,
         }
     )
+    out["settings"] = result.settings.to_dict()
+    out["versions"] = dict(result.versions)
     out["claims"] = {
         "walks_min_steps_without_falling": bool(
             result.completed and not result.fell and result.steps_completed >= min_steps

@@ -32,6 +32,7 @@ from analysis.runs import TIMING_COLUMNS, PlanSettings, RunSpec, execute
 from analysis.walk_metrics import walk_summary
 from zmpbench import LIPM, FootstepPlan, ValidationError, get_generator, zmp_reference
 from zmpbench.reference import SINGLE_SUPPORT
+from zmpbench.sim.settings import WalkSettings
 
 PLAN = FootstepPlan.straight_walk(2, 0.1, 0.078, 1.0, 0.2)
 SHORT = PlanSettings(n_steps=1, initial_rest=0.5, final_rest=0.5)
@@ -68,6 +69,8 @@ class _Walk:
         self.swing_height = 0.02
         self.vertical_zmp_error = np.zeros((n, 2))
         self.terrain = None
+        self.settings = WalkSettings()
+        self.versions = {"zmpbench": "test"}
 
     def __len__(self):
         return len(self.times)
