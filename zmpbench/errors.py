@@ -7,7 +7,31 @@ offending value and the accepted range as attributes, not only as text.
 
 from __future__ import annotations
 
+import reprlib
 from typing import Any
+
+#: Longest text of a value quoted in an error message (the value itself stays in ``.value``).
+MAX_VALUE_TEXT = 300
+
+
+def value_text(value: Any) -> str:
+    """``repr(value)``, shortened for a message: long containers and strings are abbreviated
+    before their text is built (a ten-million-item list is not printed), and the text is cut at
+    :data:`MAX_VALUE_TEXT` characters."""
+    try:
+        if isinstance(value, (str, bytes)) and len(value) > MAX_VALUE_TEXT:
+            text = repr(value[:MAX_VALUE_TEXT])
+        elif isinstance(value, (list, tuple, dict, set, frozenset)) and len(value) > 20:
+            short = reprlib.Repr()
+            short.maxlist = short.maxtuple = short.maxdict = short.maxset = 10
+            text = short.repr(value)
+        else:
+            text = repr(value)
+    except Exception:  # a value whose repr fails is still named
+        text = f"<{type(value).__name__}>"
+    if len(text) > MAX_VALUE_TEXT:
+        text = text[: MAX_VALUE_TEXT - 3] + "..."
+    return text
 
 
 class ZmpBenchError(Exception):
@@ -28,7 +52,7 @@ class ValidationError(ZmpBenchError, ValueError):
         self.value = value
         self.accepted = accepted
         self.why = why
-        msg = f"{name} = {value!r} is not accepted: expected {accepted}"
+        msg = f"{name} = {value_text(value)} is not accepted: expected {accepted}"
         if why:
             msg += f" ({why})"
         super().__init__(msg)
