@@ -14,6 +14,10 @@ Timeline of a plan with ``n`` swings (``n = len(footsteps) - 2``)::
 * DSP ``n`` brings the ZMP to the midpoint of the final stance, where it rests.
 
 The *step duration* of swing ``j`` is ``dsp_durations[j] + ssp_durations[j]``.
+
+Caps (``docs/bad-input.md``): at most :data:`~zmpbench.checks.MAX_SWINGS` swings, coordinates
+within +-:data:`~zmpbench.checks.MAX_COORDINATE_M`, a total duration of at most
+:data:`~zmpbench.checks.MAX_PLAN_DURATION_S`, soles of at most :data:`MAX_SOLE_M`.
 """
 
 from __future__ import annotations
@@ -24,11 +28,32 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from zmpbench.checks import as_float, finite_vector, integer, non_negative, positive
+from zmpbench.checks import (
+    MAX_COORDINATE_M,
+    MAX_PLAN_DURATION_S,
+    MAX_SWINGS,
+    as_float,
+    boolean,
+    finite_vector,
+    in_range,
+    integer,
+    non_negative,
+    numbers_array,
+    positive,
+    sequence,
+)
 from zmpbench.errors import JerkBoundError, PlanError
 from zmpbench.lipm import GRAVITY
 
 FEET = ("left", "right")
+#: Longest sole side accepted [m].
+MAX_SOLE_M = 1e3
+
+
+def _foot(name: str, value: object) -> str:
+    if not isinstance(value, str) or value not in FEET:
+        raise PlanError(name, value, "'left' or 'right'")
+    return value
 
 
 @dataclass(frozen=True)
@@ -44,8 +69,10 @@ class FootShape:
     width: float = 0.063
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "length", positive("foot.length", self.length, PlanError))
-        object.__setattr__(self, "width", positive("foot.width", self.width, PlanError))
+        for name in ("length", "width"):
+            v = in_range(f"foot.{name}", getattr(self, name), 0.0, MAX_SOLE_M, low_open=True,
+                         error=PlanError)  # fmt: skip
+            object.__setattr__(self, name, v)
 
     def corners(self, center: Sequence[float], yaw: float) -> np.ndarray:
         """The sole's four corners in the xy plane, counter-clockwise, shape (4, 2) [m]."""
@@ -75,9 +102,12 @@ class Footstep:
     pitch: float = 0.0
 
     def __post_init__(self) -> None:
-        if self.foot not in FEET:
-            raise PlanError("foot", self.foot, "'left' or 'right'")
-        object.__setattr__(self, "position", finite_vector("position", self.position, 3, PlanError))
+        _foot("foot", self.foot)
+        object.__setattr__(
+            self,
+            "position",
+            finite_vector("position", self.position, 3, PlanError, bound=MAX_COORDINATE_M),
+        )
         for name in ("yaw", "roll", "pitch"):
             object.__setattr__(self, name, as_float(name, getattr(self, name), PlanError))
 
@@ -88,10 +118,7 @@ class Footstep:
 
 
 def _tuple_of(name: str, values: Sequence[float], check) -> tuple[float, ...]:
-    try:
-        items = list(values)
-    except TypeError:
-        raise PlanError(name, values, "a sequence of durations [s]") from None
+    items = sequence(name, values, "a sequence of durations [s]", MAX_SWINGS + 1, PlanError)
     return tuple(check(f"{name}[{i}]", v, PlanError) for i, v in enumerate(items))
 
 
@@ -120,7 +147,10 @@ class FootstepPlan:
     zmp_speed_limit: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
-        steps = tuple(self.footsteps)
+        steps = tuple(
+            sequence("footsteps", self.footsteps, "a sequence of Footsteps", MAX_SWINGS + 2,
+                     PlanError)
+        )  # fmt: skip
         for i, st in enumerate(steps):
             if not isinstance(st, Footstep):
                 raise PlanError(f"footsteps[{i}]", st, "a Footstep")
@@ -150,6 +180,8 @@ class FootstepPlan:
         object.__setattr__(
             self, "final_rest", non_negative("final_rest", self.final_rest, PlanError)
         )
+        if not isinstance(self.foot_shape, FootShape):
+            raise PlanError("foot_shape", self.foot_shape, "a FootShape")
         if self.zmp_speed_limit is not None:
             lim = finite_vector("zmp_speed_limit", self.zmp_speed_limit, 2, PlanError)
             for axis, v in zip("xy", lim, strict=True):
@@ -158,6 +190,13 @@ class FootstepPlan:
         times = self.phase_times()
         if not np.all(np.isfinite(times)):
             raise PlanError("phase times", times[-1], "finite times")
+        if times[-1] > MAX_PLAN_DURATION_S:
+            raise PlanError(
+                "duration",
+                float(times[-1]),
+                f"a plan of at most {MAX_PLAN_DURATION_S:g} s (MAX_PLAN_DURATION_S)",
+                "the sum of the rests, double and single supports",
+            )
 
     # -- derived ---------------------------------------------------------------------------------
     @property
@@ -216,16 +255,37 @@ class FootstepPlan:
         foot beside it. Each swing lasts ``step_duration`` = DSP + SSP [s].
         """
         n = integer("n_steps", n_steps, 1, error=PlanError)
+        if n > MAX_SWINGS - 1:
+            raise PlanError(
+                "n_steps", n_steps,
+                f"an integer <= {MAX_SWINGS - 1} (MAX_SWINGS = {MAX_SWINGS} swings, the closing "
+                "step included)",
+            )  # fmt: skip
         length = as_float("step_length", step_length, PlanError)
-        width = positive("step_width", step_width, PlanError)
+        if abs(length) * n > MAX_COORDINATE_M:
+            raise PlanError(
+                "step_length", step_length,
+                f"|step_length| * n_steps <= {MAX_COORDINATE_M:g} m (MAX_COORDINATE_M)",
+            )  # fmt: skip
+        width = in_range("step_width", step_width, 0.0, MAX_COORDINATE_M, low_open=True,
+                         error=PlanError)  # fmt: skip
         T = positive("step_duration", step_duration, PlanError)
+        if T * (n + 1) > MAX_PLAN_DURATION_S:
+            raise PlanError(
+                "step_duration", step_duration,
+                f"step_duration * (n_steps + 1) <= {MAX_PLAN_DURATION_S:g} s "
+                "(MAX_PLAN_DURATION_S)",
+            )  # fmt: skip
         dsp = non_negative("dsp_duration", dsp_duration, PlanError)
         if dsp >= T:
             raise PlanError(
                 "dsp_duration", dsp_duration, f"a duration < step_duration = {T:g} s", "SSP > 0"
             )
-        if first_swing not in FEET:
-            raise PlanError("first_swing", first_swing, "'left' or 'right'")
+        _foot("first_swing", first_swing)
+        if foot_shape is None:
+            foot_shape = FootShape()
+        elif not isinstance(foot_shape, FootShape):
+            raise PlanError("foot_shape", foot_shape, "a FootShape or None (the HOAP-2 sole)")
         other = "left" if first_swing == "right" else "right"
         side = {"left": width / 2.0, "right": -width / 2.0}
         feet = [first_swing, other]
@@ -240,7 +300,7 @@ class FootstepPlan:
             dsp_durations=(dsp,) * (n + 2),
             initial_rest=initial_rest,
             final_rest=final_rest,
-            foot_shape=foot_shape or FootShape(),
+            foot_shape=foot_shape,
         )
 
     def with_dsp_durations(
@@ -251,6 +311,7 @@ class FootstepPlan:
         Raises :class:`PlanError` naming the swing whose SSP would vanish.
         """
         dsp = _tuple_of("dsp_durations", dsp, non_negative)
+        boolean("keep_step_duration", keep_step_duration, PlanError)
         if len(dsp) != len(self.dsp_durations):
             raise PlanError("len(dsp_durations)", len(dsp), f"{len(self.dsp_durations)}")
         ssp = list(self.ssp_durations)
@@ -278,6 +339,7 @@ class FootstepPlan:
         vx, vy = finite_vector("zmp_speed_limit", zmp_speed_limit, 2, PlanError)
         positive("zmp_speed_limit.x", vx, PlanError)
         positive("zmp_speed_limit.y", vy, PlanError)
+        peak_factor = _peak_factor(peak_factor)
         delta = np.abs(np.diff(self.support_points(), axis=0))
         return peak_factor * np.maximum(delta[:, 0] / vx, delta[:, 1] / vy)
 
@@ -295,7 +357,12 @@ class FootstepPlan:
         DSP from the support displacement. The step durations are kept (SSPs shrink).
         ``max_com_speed`` is one value for both axes or (x, y) [m/s].
         """
-        speeds = np.broadcast_to(np.asarray(max_com_speed, dtype=float), (2,))
+        accepted = "a speed [m/s] >= 0, or two (x, y)"
+        arr = numbers_array("max_com_speed", max_com_speed, accepted, JerkBoundError)
+        if arr.size not in (1, 2) or arr.ndim > 1:
+            raise JerkBoundError("max_com_speed", max_com_speed, accepted)
+        speeds = np.broadcast_to(arr.reshape(-1), (2,))
+        _peak_factor(peak_factor)
         limit = tuple(max_zmp_speed(com_height, max_jerk, float(v), gravity) for v in speeds)
         plan = self.with_dsp_durations(self.required_dsp(limit, peak_factor))
         return replace(plan, zmp_speed_limit=limit)
@@ -317,6 +384,11 @@ def max_zmp_speed(
     v = non_negative("max_com_speed", max_com_speed, JerkBoundError)
     g = positive("gravity", gravity, JerkBoundError)
     speed = H / g * j - v
+    if not math.isfinite(speed):
+        raise JerkBoundError(
+            "max_jerk", max_jerk, "a bound with a finite (H / g) * max_jerk",
+            f"com_height = {H:g} m times max_jerk overflows",
+        )  # fmt: skip
     if speed <= 0.0:
         raise JerkBoundError(
             "max_jerk",
@@ -345,3 +417,16 @@ def dsp_duration(
     dy = as_float("delta_y", delta_y, JerkBoundError)
     speed = max_zmp_speed(com_height, max_jerk, max_com_speed, gravity)
     return max(abs(dx), abs(dy)) / speed
+
+
+def _peak_factor(value: float) -> float:
+    """A transfer shape's peak-to-mean speed ratio: a finite number >= 1 (1: constant speed)."""
+    v = as_float("peak_factor", value, PlanError)
+    if v < 1.0:
+        raise PlanError(
+            "peak_factor",
+            value,
+            "a number >= 1",
+            "the peak speed of a transfer is at least its mean",
+        )
+    return v
