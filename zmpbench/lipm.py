@@ -19,9 +19,24 @@ from functools import cached_property
 import numpy as np
 
 from zmpbench.checks import positive
+from zmpbench.errors import ValidationError
 
 #: Standard gravity used by the seed paper, Sec. II-C [m/s^2].
 GRAVITY = 9.8066
+#: Accepted CoM heights [m] and gravities [m/s^2] of a :class:`LIPM` (so that lambda and every
+#: generator's set-up stay finite; ``docs/bad-input.md``).
+COM_HEIGHT_RANGE = (1e-3, 100.0)
+GRAVITY_RANGE = (1e-3, 1000.0)
+#: Longest period of a cart-table model [s] (an MPC period of a thousand 60 s samples is less).
+MAX_CART_TABLE_DT = 1e5
+
+
+def _within(name: str, value: object, bounds: tuple[float, float], unit: str) -> float:
+    v = positive(name, value)
+    lo, hi = bounds
+    if not lo <= v <= hi:
+        raise ValidationError(name, value, f"a number in [{lo:g}, {hi:g}] {unit}")
+    return v
 
 
 @dataclass(frozen=True)
@@ -54,8 +69,12 @@ class LIPM:
     gravity: float = GRAVITY
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "com_height", positive("com_height", self.com_height))
-        object.__setattr__(self, "gravity", positive("gravity", self.gravity))
+        object.__setattr__(
+            self, "com_height", _within("com_height", self.com_height, COM_HEIGHT_RANGE, "m")
+        )
+        object.__setattr__(
+            self, "gravity", _within("gravity", self.gravity, GRAVITY_RANGE, "m/s^2")
+        )
 
     @cached_property
     def omega(self) -> float:
@@ -85,6 +104,8 @@ class LIPM:
     def cart_table(self, dt: float) -> CartTable:
         """The discrete cart-table model sampled with period ``dt`` [s] (Kajita 2003, Eq. 7)."""
         dt = positive("dt", dt)
+        if dt > MAX_CART_TABLE_DT:
+            raise ValidationError("dt", dt, f"a period <= {MAX_CART_TABLE_DT:g} s")
         A = np.array([[1.0, dt, dt * dt / 2.0], [0.0, 1.0, dt], [0.0, 0.0, 1.0]])
         B = np.array([[dt**3 / 6.0], [dt * dt / 2.0], [dt]])
         C = np.array([[1.0, 0.0, -self.com_height / self.gravity]])
@@ -96,9 +117,15 @@ def derivatives_from_positions(com: np.ndarray, dt: float) -> tuple[np.ndarray, 
 
     The acceleration is the central second difference (the discrete model the convolution sum
     inverts); velocity and jerk are central first differences of position and acceleration
-    (one-sided at the ends). Works along axis 0.
+    (one-sided at the ends). Works along axis 0, on at least 3 samples.
     """
-    x = np.asarray(com, dtype=float)
+    dt = positive("dt", dt)
+    try:
+        x = np.asarray(com, dtype=float)
+    except (TypeError, ValueError):
+        raise ValidationError("com", type(com).__name__, "an array of positions") from None
+    if x.ndim < 1 or x.shape[0] < 3:
+        raise ValidationError("com", f"array of shape {x.shape}", "at least 3 samples along axis 0")
     vel = np.gradient(x, dt, axis=0)
     acc = np.empty_like(x)
     acc[1:-1] = (x[2:] - 2.0 * x[1:-1] + x[:-2]) / dt**2

@@ -11,6 +11,10 @@ support; the notes leave the single-support path open and this is the choice mad
 When the plan carries a ZMP speed bound (its DSPs came from the jerk bound), a shape that peaks
 above its mean speed gets each DSP lengthened by its peak factor, so the bound still holds; the
 step durations are kept, the single supports shrink. The reference keeps the plan it actually used.
+
+A reference has at least 3 and at most :data:`~zmpbench.checks.MAX_SAMPLES` samples, with a
+period in [:data:`~zmpbench.checks.MIN_DT_S`, :data:`~zmpbench.checks.MAX_DT_S`] (central
+differences need 3 samples; the cap bounds the memory, ``docs/bad-input.md``).
 """
 
 from __future__ import annotations
@@ -19,9 +23,17 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial import ConvexHull
+from scipy.spatial import ConvexHull, QhullError
 
-from zmpbench.checks import positive
+from zmpbench.checks import (
+    MAX_COORDINATE_M,
+    MAX_DT_S,
+    MAX_SAMPLES,
+    MIN_DT_S,
+    choice,
+    numbers_array,
+    positive,
+)
 from zmpbench.errors import PlanError, ValidationError
 from zmpbench.plan import FootstepPlan
 
@@ -85,17 +97,28 @@ class ZmpReference:
         ``polygon`` is one support polygon for every sample ((m, 2), counter-clockwise); by default
         the samples' bounding box grown by 0.05 m. All samples are marked double support.
         """
-        dt = positive("dt", dt)
-        z = np.asarray(zmp, dtype=float)
+        dt = _period(dt)
+        accepted = (
+            f"finite (n, 2) samples within +-{MAX_COORDINATE_M:g} m, 3 <= n <= {MAX_SAMPLES:,}"
+        )
+        z = numbers_array("zmp", zmp, accepted)
         if z.ndim == 1:
             z = np.column_stack([z, np.zeros_like(z)])
-        if z.ndim != 2 or z.shape[1] != 2 or z.shape[0] < 3 or not np.all(np.isfinite(z)):
-            raise ValidationError(
-                "zmp", f"array of shape {z.shape}", "finite (n, 2) samples, n >= 3"
-            )
+        if (
+            z.ndim != 2
+            or z.shape[1] != 2
+            or not 3 <= z.shape[0] <= MAX_SAMPLES
+            or np.any(np.abs(z) > MAX_COORDINATE_M)
+        ):
+            raise ValidationError("zmp", f"array of shape {z.shape}", accepted)
         if polygon is None:
             lo, hi = z.min(axis=0) - 0.05, z.max(axis=0) + 0.05
             polygon = np.array([[hi[0], lo[1]], [hi[0], hi[1]], [lo[0], hi[1]], [lo[0], lo[1]]])
+        else:
+            accepted = "(m, 2) finite vertices, m >= 3, counter-clockwise [m]"
+            polygon = numbers_array("polygon", polygon, accepted)
+            if polygon.ndim != 2 or polygon.shape[1] != 2 or not 3 <= polygon.shape[0] <= 1000:
+                raise ValidationError("polygon", f"array of shape {polygon.shape}", accepted)
         n = z.shape[0]
         arrays = (
             np.arange(n) * dt,
@@ -176,9 +199,26 @@ def polygon_margin(vertices: np.ndarray, points: np.ndarray) -> np.ndarray:
     return np.min(b[None, :] - pts @ A.T, axis=1)
 
 
-def _hull(points: np.ndarray) -> np.ndarray:
-    hull = ConvexHull(points)
+def _hull(points: np.ndarray, name: str, plan: FootstepPlan) -> np.ndarray:
+    try:
+        hull = ConvexHull(points)
+    except QhullError:
+        shape = plan.foot_shape
+        raise PlanError(
+            name,
+            f"soles of {shape.length:g} x {shape.width:g} m around "
+            f"({points[0, 0]:.6g}, {points[0, 1]:.6g}) m",
+            "soles whose support polygon is not degenerate in double precision",
+            "the soles are too small for how far from the origin they are",
+        ) from None
     return points[hull.vertices]  # counter-clockwise in 2-D
+
+
+def _period(dt: float) -> float:
+    dt = positive("dt", dt)
+    if not MIN_DT_S <= dt <= MAX_DT_S:
+        raise ValidationError("dt", dt, f"a period in [{MIN_DT_S:g}, {MAX_DT_S:g}] s")
+    return dt
 
 
 def zmp_reference(plan: FootstepPlan, dt: float, shape: str = "linear") -> ZmpReference:
@@ -188,9 +228,8 @@ def zmp_reference(plan: FootstepPlan, dt: float, shape: str = "linear") -> ZmpRe
         ValidationError: unknown ``shape`` or non-positive ``dt``.
         PlanError: the shape's longer DSPs would leave no single support.
     """
-    dt = positive("dt", dt)
-    if shape not in PEAK_FACTORS:
-        raise ValidationError("shape", shape, f"one of {sorted(PEAK_FACTORS)}")
+    dt = _period(dt)
+    choice("shape", shape, sorted(PEAK_FACTORS))
     if not isinstance(plan, FootstepPlan):
         raise PlanError("plan", type(plan).__name__, "a FootstepPlan")
     if plan.zmp_speed_limit is not None and PEAK_FACTORS[shape] > 1.0:
@@ -198,17 +237,28 @@ def zmp_reference(plan: FootstepPlan, dt: float, shape: str = "linear") -> ZmpRe
         plan = plan.with_dsp_durations(np.maximum(need, plan.dsp_durations))
 
     bounds = plan.phase_times()
-    if plan.duration / dt > 5e7:
+    if plan.duration / dt > MAX_SAMPLES - 1:
         raise ValidationError(
-            "dt", dt, f"a period giving at most 5e7 samples over {plan.duration} s"
-        )
+            "dt", dt,
+            f"a period giving at most {MAX_SAMPLES:,} samples (MAX_SAMPLES) over the plan's "
+            f"{plan.duration:g} s, i.e. dt >= {plan.duration / (MAX_SAMPLES - 1):.3g} s",
+        )  # fmt: skip
     n = int(math.floor(plan.duration / dt + 1e-9)) + 1
+    if n < 3:
+        raise ValidationError(
+            "dt", dt,
+            f"a period giving at least 3 samples over the plan's {plan.duration:g} s, i.e. "
+            f"dt <= {plan.duration / 2:.6g} s",
+        )  # fmt: skip
     times = np.arange(n) * dt
     pts = plan.support_points()
     n_sw = plan.n_swings
     soles = [plan.foot_shape.corners(f.position, f.yaw) for f in plan.footsteps]
     # DSP j (j = 0..n) stands on footsteps j and j+1; SSP j (j < n) on footstep j+1.
-    polygons = [_hull(np.vstack([soles[j], soles[j + 1]])) for j in range(n_sw + 1)]
+    polygons = [
+        _hull(np.vstack([soles[j], soles[j + 1]]), f"footsteps[{j}:{j + 2}]", plan)
+        for j in range(n_sw + 1)
+    ]
     polygons += [soles[j + 1] for j in range(n_sw)]
 
     # Segment of each sample: 0 initial rest, 2j+1 DSP j, 2j+2 SSP j, 2n+2 final rest.
