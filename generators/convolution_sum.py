@@ -125,13 +125,28 @@ def kernel_ratio(model: LIPM, dt: float, kernel: str = "discrete") -> float:
     form of Eq. 1). ``"continuous"``: ``exp(-lambda T)`` (Eq. 3 as sampled).
     """
     dt = positive("dt", dt, ParameterError)
-    if kernel not in KERNELS:
+    if not isinstance(kernel, str) or kernel not in KERNELS:
         raise ParameterError("kernel", kernel, f"one of {list(KERNELS)}")
+    _check_model(model)
     a = model.omega * dt
     if kernel == "continuous":
-        return math.exp(-a)
-    # r = 1 + a^2/2 - a sqrt(1 + a^2/4), written without cancellation: r = 1 / (that + ...).
-    return 1.0 / (1.0 + 0.5 * a * a + a * math.sqrt(1.0 + 0.25 * a * a))
+        r = math.exp(-a)
+    else:
+        # r = 1 + a^2/2 - a sqrt(1 + a^2/4), written without cancellation: r = 1 / (that + ...).
+        r = 1.0 / (1.0 + 0.5 * a * a + a * math.sqrt(1.0 + 0.25 * a * a))
+    if not 0.0 < r < 1.0:  # lambda T so small (or large) that r rounds to 1 (or to 0)
+        raise ParameterError(
+            "dt", dt,
+            f"a period whose lambda * dt = {a:.3g} gives a kernel ratio r strictly in (0, 1) "
+            f"(it gives {r!r}; lambda = {model.omega:.4g} 1/s)",
+        )  # fmt: skip
+    return r
+
+
+def _check_model(model: Any) -> LIPM:
+    if not isinstance(model, LIPM):
+        raise ParameterError("model", type(model).__name__, "a LIPM")
+    return model
 
 
 def tail_mass(ratio: float, half_width: int) -> float:
@@ -157,6 +172,7 @@ def truncation_length(
     """
     p = ConvolutionSumParams(kernel=kernel, truncation=truncation, tail_tolerance=tail_tolerance)
     dt = positive("dt", dt, ParameterError)
+    _check_model(model)
     if isinstance(p.truncation, int):
         return p.truncation
     if p.truncation == "paper":

@@ -70,6 +70,9 @@ from zmpbench.registry import (
 )
 
 NAME = "preview_control"
+#: Most preview samples N_L = preview_time / dt (Kajita's 1.6 s at 5 ms is 320; the gains are
+#: computed by N_L small products, once per set-up).
+MAX_PREVIEW_SAMPLES = 100_000
 
 
 @dataclass(frozen=True)
@@ -159,6 +162,10 @@ def preview_gains(model: LIPM, dt: float, params: Params | None = None) -> Previ
     ``X_{j+1} = Ac' X_j``, ``Ac = Aa - Ba [G_i, G_x]`` (Kajita 2003, Eqs. 11-13).
     """
     p = params or Params()
+    if not isinstance(p, Params):
+        raise ParameterError(f"{NAME}.params", type(p).__name__, "a preview_control Params")
+    if not isinstance(model, LIPM):
+        raise ParameterError("model", type(model).__name__, "a LIPM")
     ct = model.cart_table(dt)
     A, B, C = ct.A, ct.B, ct.C
     n_prev = int(round(p.preview_time / ct.dt))
@@ -166,14 +173,36 @@ def preview_gains(model: LIPM, dt: float, params: Params | None = None) -> Previ
         raise ParameterError(
             f"{NAME}.preview_time", p.preview_time, f"a duration >= one period dt = {ct.dt:g} s"
         )
+    if n_prev > MAX_PREVIEW_SAMPLES:
+        raise ParameterError(
+            f"{NAME}.preview_time", p.preview_time,
+            f"a window of at most {MAX_PREVIEW_SAMPLES:,} samples (MAX_PREVIEW_SAMPLES) at dt = "
+            f"{ct.dt:g} s, i.e. <= {MAX_PREVIEW_SAMPLES * ct.dt:g} s",
+        )  # fmt: skip
     Aa = np.block([[np.eye(1), C @ A], [np.zeros((3, 1)), A]])
     Ba = np.vstack([C @ B, B])
     Qa = np.diag([p.zmp_weight, p.state_weight, p.state_weight, p.state_weight])
     R = np.array([[p.input_weight]])
-    P, _, K = control.dare(Aa, Ba, Qa, R)
+    weights = (
+        f"{NAME}.zmp_weight, state_weight, input_weight",
+        (p.zmp_weight, p.state_weight, p.input_weight),
+    )
+    try:
+        P, _, K = control.dare(Aa, Ba, Qa, R)
+    except (np.linalg.LinAlgError, ValueError, ArithmeticError) as exc:
+        raise ParameterError(
+            *weights, "weights whose Riccati equation (control.dare) has a finite solution",
+            f"{type(exc).__name__}: {exc}; the weights' ratio is too extreme",
+        ) from None  # fmt: skip
     P = np.asarray(P)
     K = np.asarray(K)
+    if not (np.all(np.isfinite(P)) and np.all(np.isfinite(K))):
+        raise ParameterError(
+            *weights, "weights giving finite gains", "control.dare returned non-finite numbers"
+        )
     S = float(R[0, 0] + (Ba.T @ P @ Ba)[0, 0])
+    if not (math.isfinite(S) and S > 0.0):
+        raise ParameterError(*weights, "weights giving finite gains", f"R + Ba' P Ba = {S!r}")
     Ac = Aa - Ba @ K
     G_p = np.empty(n_prev)
     G_p[0] = -K[0, 0]
@@ -181,6 +210,8 @@ def preview_gains(model: LIPM, dt: float, params: Params | None = None) -> Previ
     for j in range(1, n_prev):  # N_L small matrix-vector products, once per set-up
         G_p[j] = float(Ba[:, 0] @ X[:, 0]) / S
         X = Ac.T @ X
+    if not np.all(np.isfinite(G_p)):
+        raise ParameterError(*weights, "weights giving finite preview gains", "G_p overflowed")
     G_i = float(K[0, 0])
     G_x = K[:, 1:].copy()
     closed = np.block([[A - B @ (G_i * C + G_x), -B * G_i], [C, np.eye(1)]])

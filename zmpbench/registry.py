@@ -39,7 +39,8 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from zmpbench.errors import CapabilityError, ParameterError, UnknownGeneratorError
+from zmpbench.checks import boolean
+from zmpbench.errors import CapabilityError, ParameterError, SolverError, UnknownGeneratorError
 from zmpbench.lipm import LIPM
 from zmpbench.plugins import load_entry_points
 from zmpbench.reference import ZmpReference
@@ -217,13 +218,26 @@ class PatternGenerator(ABC):
         raise CapabilityError(self.name, "online", "it is computed ahead of time (offline only)")
 
     def generate(self, reference: ZmpReference, model: LIPM, online: bool = False) -> Trajectory:
-        """Generate the CoM trajectory that tracks ``reference`` on ``model``, timed."""
+        """Generate the CoM trajectory that tracks ``reference`` on ``model``, timed.
+
+        Raises:
+            ParameterError: ``reference`` is not a :class:`ZmpReference`, ``model`` not a
+                :class:`LIPM`, ``online`` not a bool (or the generator refuses the pair).
+            SolverError: the generator's numbers overflowed (a non-finite CoM state): extreme
+                parameters, named with the first sample concerned.
+        """
+        if not isinstance(reference, ZmpReference):
+            raise ParameterError("reference", type(reference).__name__, "a ZmpReference")
+        if not isinstance(model, LIPM):
+            raise ParameterError("model", type(model).__name__, "a LIPM")
+        boolean("online", online, ParameterError)
         t0 = time.perf_counter()
         prepared = self.setup(model, reference.dt)
         t1 = time.perf_counter()
         run = self.compute_online if online else self.compute
         states = run(reference, model, prepared)
         t2 = time.perf_counter()
+        check_finite_states(self.name, states, reference)
         return Trajectory(
             times=reference.times,
             com=states.com,
@@ -239,6 +253,20 @@ class PatternGenerator(ABC):
             compute_time=t2 - t1,
             online=online,
         )
+
+
+def check_finite_states(name: str, states: CoMStates, reference: ZmpReference) -> None:
+    """:class:`SolverError` at the first sample where a CoM state is not finite (a generator
+    whose numbers overflowed never hands back NaN or infinities as a trajectory)."""
+    for f in _STATE_FIELDS:
+        arr = np.asarray(getattr(states, f), dtype=float)
+        ok = np.isfinite(arr).reshape(arr.shape[0], -1).all(axis=1) if arr.ndim else [True]
+        if not np.all(ok):
+            k = int(np.argmin(ok))
+            t = float(reference.times[k]) if k < len(reference) else float("nan")
+            raise SolverError(
+                t, f"non-finite {f}: the parameters or the model overflow the computation", name
+            )
 
 
 _registry: dict[str, type[PatternGenerator]] = {}
@@ -271,6 +299,10 @@ def list_generators() -> list[str]:
 def generator_class(name: str) -> type[PatternGenerator]:
     """The class registered under ``name``; :class:`UnknownGeneratorError` lists the known ones."""
     _load_entry_points()
+    if not isinstance(name, str):
+        raise ParameterError(
+            "generator", name, f"a generator name (str): one of {sorted(_registry)}"
+        )
     try:
         return _registry[name]
     except KeyError:

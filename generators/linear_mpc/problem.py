@@ -24,6 +24,11 @@ from zmpbench.reference import ZmpReference
 from .solve import qpsolvers_available
 
 NAME = "linear_mpc"
+#: Largest OSQP iteration limit accepted (``max_iter``): a solve stops after at most this many.
+MAX_ITER = 1_000_000
+#: Largest MPC period in reference samples, m = T / dt (the fine samples of the first period are
+#: QP rows).
+MAX_PERIOD_SAMPLES = 1000
 
 
 @dataclass(frozen=True)
@@ -48,7 +53,7 @@ class Params:
             ``qpsolvers.available_solvers`` (through ``qpsolvers.solve_qp``).
         eps_abs: absolute tolerance of OSQP [m on the ZMP constraints]; in (0, 1).
         eps_rel: relative tolerance of OSQP; in [0, 1).
-        max_iter: OSQP iteration limit; integer >= 1.
+        max_iter: OSQP iteration limit; integer in [1, 1e6] (:data:`MAX_ITER`).
     """
 
     horizon: int = 16
@@ -72,7 +77,7 @@ class Params:
             object.__setattr__(self, name, v)
 
         integer(f"{NAME}.horizon", self.horizon, 1, 2000, error=ParameterError)
-        integer(f"{NAME}.max_iter", self.max_iter, 1, error=ParameterError)
+        integer(f"{NAME}.max_iter", self.max_iter, 1, MAX_ITER, error=ParameterError)
         if self.period is not None:
             num("period", lambda v: v > 0, "a positive duration [s] or None (the reference's dt)")
         num("jerk_weight", lambda v: v >= 0, "a finite number >= 0")
@@ -162,6 +167,12 @@ def periods_per_tick(params: Params, dt: float) -> int:
     if params.period is None:
         return 1
     ratio = params.period / dt
+    if not ratio <= MAX_PERIOD_SAMPLES + 0.5:
+        raise ParameterError(
+            f"{NAME}.period", params.period,
+            f"a period of at most {MAX_PERIOD_SAMPLES} reference samples (MAX_PERIOD_SAMPLES), "
+            f"<= {MAX_PERIOD_SAMPLES * dt:g} s at dt = {dt:g} s",
+        )  # fmt: skip
     m = int(round(ratio))
     if m < 1 or abs(ratio - m) > 1e-9 * max(1.0, ratio):
         near = sorted({max(1, math.floor(ratio)) * dt, max(1, math.ceil(ratio)) * dt})
@@ -175,7 +186,19 @@ def periods_per_tick(params: Params, dt: float) -> int:
 
 
 def build_setup(p: Params, model: LIPM, dt: float) -> MPCSetup:
-    """Prediction matrices, cost and its closed-form gain for ``model`` and period ``dt``."""
+    """Prediction matrices, cost and its closed-form gain for ``model`` and period ``dt``.
+
+    Raises:
+        ParameterError: a bad period, or weights so extreme that the cost overflows or is not
+            positive definite in double precision (naming the weights).
+    """
+    if not isinstance(p, Params):
+        raise ParameterError(f"{NAME}.params", type(p).__name__, "a linear_mpc Params")
+    if not isinstance(model, LIPM):
+        raise ParameterError("model", type(model).__name__, "a LIPM")
+    dt = as_float("dt", dt, ParameterError)
+    if dt <= 0.0:
+        raise ParameterError("dt", dt, "a positive period [s]")
     m = periods_per_tick(p, dt)
     N = p.horizon
     fine = model.cart_table(dt)
@@ -207,7 +230,11 @@ def build_setup(p: Params, model: LIPM, dt: float) -> MPCSetup:
         Aa = np.block([[np.eye(1), coarse.C @ coarse.A], [np.zeros((3, 1)), coarse.A]])
         Ba = np.vstack([coarse.C @ coarse.B, coarse.B])
         Qa = np.diag([p.zmp_weight, 0.0, 0.0, 0.0])
-        P, _, _ = control.dare(Aa, Ba, Qa, np.array([[p.jerk_rate_weight]]))
+        try:
+            P, _, _ = control.dare(Aa, Ba, Qa, np.array([[p.jerk_rate_weight]]))
+        except (np.linalg.LinAlgError, ValueError, ArithmeticError) as exc:
+            raise _weights_error(p, "a terminal cost-to-go (control.dare) with a finite solution",
+                                 f"{type(exc).__name__}: {exc}") from None  # fmt: skip
         P = np.asarray(P)
         # Terminal augmented state (e_N, X_N - X_{N-1}) = Sx X + Su U + Sr r_N.
         Sx = np.vstack([C @ Phi[N], Phi[N] - Phi[N - 1]])
@@ -220,7 +247,17 @@ def build_setup(p: Params, model: LIPM, dt: float) -> MPCSetup:
     H = 0.5 * (H + H.T)
     Gx = Zu_c.T @ (wz[:, None] * Zx_c) + Gt_x
     Gr = -(Zu_c.T * wz[None, :])
-    K0 = -scipy.linalg.cho_solve(scipy.linalg.cho_factor(H), np.eye(N)[:, 0])
+    for name, arr in (("H", H), ("Gx", Gx), ("Gr", Gr), ("Gt", Gt)):
+        if not np.all(np.isfinite(arr)):
+            raise _weights_error(p, "weights whose cost is finite", f"the cost's {name} overflowed")
+    try:
+        K0 = -scipy.linalg.cho_solve(scipy.linalg.cho_factor(H), np.eye(N)[:, 0])
+    except (np.linalg.LinAlgError, ValueError) as exc:
+        raise _weights_error(
+            p, "weights whose cost Hessian is positive definite in double precision", str(exc)
+        ) from None
+    if not np.all(np.isfinite(K0)):
+        raise _weights_error(p, "weights giving a finite gain", "H^-1 overflowed")
     arrays = [np.vstack([Zx_c, Zx_f]), np.vstack([Zu_c, Zu_f]), H, Gx, Gr, Gu, Gt, K0]
     for arr in arrays:
         arr.setflags(write=False)
@@ -242,6 +279,15 @@ def build_setup(p: Params, model: LIPM, dt: float) -> MPCSetup:
         terminal=P,
         com_height=model.com_height,
         gravity=model.gravity,
+    )
+
+
+def _weights_error(p: Params, accepted: str, why: str) -> ParameterError:
+    return ParameterError(
+        f"{NAME}.zmp_weight, jerk_weight, jerk_rate_weight",
+        (p.zmp_weight, p.jerk_weight, p.jerk_rate_weight),
+        accepted,
+        f"{why}; the weights' ratio is too extreme for the model and period",
     )
 
 

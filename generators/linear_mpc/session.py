@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from zmpbench.checks import integer
-from zmpbench.errors import ParameterError
+from zmpbench.errors import ParameterError, SolverError
 from zmpbench.reference import ZmpReference
 from zmpbench.registry import CoMState, CoMStates, GeneratorSession, checked_state
 
@@ -83,6 +83,12 @@ class MPCSession(GeneratorSession):
             u = s.K0 @ gradient(s, X, self.u_prev, r)  # closed-form minimiser's first jerk, (2,)
         else:
             u = self.qp.solve(k, X, self.u_prev, r)
+        if not np.all(np.isfinite(u)):
+            raise SolverError(
+                k * s.dt,
+                "non-finite jerk (the state or the reference overflow the cost)",
+                "closed form" if self.qp is None else "linear_mpc",
+            )
         L = min(m, self.n - k)  # the period's samples: X_{k+l} = A^l X + (sum A^i B) u
         Xs = self.Apow[:L] @ X + self.Bsum[:L, :, None] * u[None, None, :]
         self.X = self.Apow[m] @ X + self.Bsum[m][:, None] * u[None, :]
