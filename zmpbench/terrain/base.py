@@ -34,7 +34,13 @@ from typing import Any
 
 import numpy as np
 
-from zmpbench.checks import finite_vector, positive
+from zmpbench.checks import (
+    MAX_COORDINATE_M,
+    as_float,
+    finite_vector,
+    in_range,
+    sequence,
+)
 from zmpbench.errors import ParameterError, UnknownNameError
 from zmpbench.frames import rpy_matrix
 
@@ -52,6 +58,33 @@ class UnknownTerrainError(UnknownNameError):
 #: Default colours (RGBA) of the rendered geometry.
 GROUND_RGBA = (0.78, 0.80, 0.82, 1.0)
 BLOCK_RGBA = (0.55, 0.62, 0.72, 1.0)
+#: Most blocks and treads of one terrain (the named terrains have at most 102 blocks; every
+#: surface query loops over the blocks).
+MAX_BLOCKS = 10_000
+
+
+def _rgba(name: str, value: object) -> tuple[float, float, float, float]:
+    rgba = finite_vector(name, value, 4, TerrainError)
+    if not all(0.0 <= c <= 1.0 for c in rgba):
+        raise TerrainError(name, value, "4 numbers (r, g, b, a) in [0, 1]")
+    return rgba  # type: ignore[return-value]
+
+
+def _coordinate(name: str, value: object) -> float:
+    return in_range(name, value, -MAX_COORDINATE_M, MAX_COORDINATE_M, error=TerrainError)
+
+
+def _query(name: str, value: object) -> np.ndarray:
+    """A query coordinate (array): real numbers; NaN and infinities are allowed (no surface)."""
+    if isinstance(value, (str, bytes)) or value is None:
+        raise TerrainError(name, value, "real numbers (an array of coordinates [m])")
+    try:
+        arr = np.asarray(value)
+    except (TypeError, ValueError):
+        raise TerrainError(name, type(value).__name__, "real numbers [m]") from None
+    if arr.dtype.kind not in "iuf":
+        raise TerrainError(name, value, "real numbers (an array of coordinates [m])")
+    return arr.astype(float, copy=False)
 
 
 @dataclass(frozen=True)
@@ -75,20 +108,24 @@ class Block:
 
     def __post_init__(self) -> None:
         object.__setattr__(
-            self, "center", finite_vector("block.center", self.center, 3, TerrainError)
+            self,
+            "center",
+            finite_vector("block.center", self.center, 3, TerrainError, bound=MAX_COORDINATE_M),
         )
         he = finite_vector("block.half_extents", self.half_extents, 3, TerrainError)
         for i, v in enumerate(he):
-            positive(f"block.half_extents[{i}]", v, TerrainError)
+            in_range(f"block.half_extents[{i}]", v, 0.0, MAX_COORDINATE_M, low_open=True,
+                     error=TerrainError)  # fmt: skip
         object.__setattr__(self, "half_extents", he)
         for name in ("roll", "pitch"):
-            a = float(getattr(self, name))
+            a = as_float(f"block.{name}", getattr(self, name), TerrainError)
             if not abs(a) < math.pi / 2 - 1e-6:
                 raise TerrainError(
                     f"block.{name}", a, "|angle| < pi/2 rad", "the top face must face up"
                 )
             object.__setattr__(self, name, a)
-        object.__setattr__(self, "yaw", float(self.yaw))
+        object.__setattr__(self, "yaw", as_float("block.yaw", self.yaw, TerrainError))
+        object.__setattr__(self, "rgba", _rgba("block.rgba", self.rgba))
 
     @property
     def rotation(self) -> np.ndarray:
@@ -146,7 +183,10 @@ class Terrain:
     ground_rgba: tuple[float, float, float, float] = GROUND_RGBA
 
     def __post_init__(self) -> None:
-        blocks = tuple(self.blocks)
+        if not isinstance(self.name, str) or not self.name:
+            raise TerrainError("name", self.name, "a non-empty name (str)")
+        blocks = tuple(sequence("blocks", self.blocks, "a sequence of Blocks", MAX_BLOCKS,
+                                TerrainError))  # fmt: skip
         for i, b in enumerate(blocks):
             if not isinstance(b, Block):
                 raise TerrainError(f"blocks[{i}]", type(b).__name__, "a Block")
@@ -154,10 +194,23 @@ class Terrain:
         if self.ground_height is None and not blocks:
             raise TerrainError("ground_height", None, "a height [m] when there are no blocks")
         if self.ground_height is not None:
-            object.__setattr__(self, "ground_height", float(self.ground_height))
+            object.__setattr__(
+                self, "ground_height", _coordinate("ground_height", self.ground_height)
+            )
+        if not isinstance(self.params, Mapping):
+            raise TerrainError("params", self.params, "a mapping of the terrain's parameters")
         object.__setattr__(self, "params", dict(self.params))
-        object.__setattr__(self, "treads", tuple((float(a), float(b)) for a, b in self.treads))
-        object.__setattr__(self, "walk_end", float(self.walk_end))
+        treads = sequence("treads", self.treads, "a sequence of (start, end) x intervals [m]",
+                          MAX_BLOCKS, TerrainError)  # fmt: skip
+        checked = []
+        for i, t in enumerate(treads):
+            a, b = finite_vector(f"treads[{i}]", t, 2, TerrainError, bound=MAX_COORDINATE_M)
+            if not a < b:
+                raise TerrainError(f"treads[{i}]", t, "an interval (start, end) with start < end")
+            checked.append((a, b))
+        object.__setattr__(self, "treads", tuple(checked))
+        object.__setattr__(self, "walk_end", _coordinate("walk_end", self.walk_end))
+        object.__setattr__(self, "ground_rgba", _rgba("ground_rgba", self.ground_rgba))
 
     # -- the planner's face ------------------------------------------------------------------
     def surface(
@@ -169,7 +222,12 @@ class Terrain:
         face exists (no ground plane, outside every block) the height is NaN, the normal NaN and
         the index -2.
         """
-        xa, ya = np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float))
+        try:
+            xa, ya = np.broadcast_arrays(_query("x", x), _query("y", y))
+        except ValueError:
+            raise TerrainError(
+                "(x, y)", (np.shape(x), np.shape(y)), "shapes that broadcast"
+            ) from None
         best = np.full(xa.shape, -np.inf)
         idx = np.full(xa.shape, -2, dtype=int)
         if self.ground_height is not None:
@@ -184,6 +242,8 @@ class Terrain:
         normals[idx == -1] = (0.0, 0.0, 1.0)
         for i, b in enumerate(self.blocks):
             normals[idx == i] = b.top_normal
+        idx = np.where(np.isfinite(xa) & np.isfinite(ya), idx, -2)  # NaN, inf: no surface
+        normals[idx == -2] = np.nan
         best = np.where(idx == -2, np.nan, best)
         return best, normals, idx
 
@@ -204,7 +264,10 @@ class Terrain:
         ``n' = Rz(-yaw) n``; then ``pitch = atan2(n'_x, n'_z)`` and
         ``roll = -asin(n'_y)``, exactly ``Ry(pitch) Rx(roll) e_z = n'``.
         """
+        yaw = as_float("yaw", yaw, TerrainError)
         n = self.normal(x, y)
+        if np.shape(n) != (3,):
+            raise TerrainError("(x, y)", (x, y), "one point (two numbers)")
         if not np.all(np.isfinite(n)):
             raise TerrainError("(x, y)", (x, y), "a point over the terrain's surface")
         c, s = math.cos(yaw), math.sin(yaw)
@@ -216,8 +279,8 @@ class Terrain:
 
         Used to keep footsteps and test points away from edges and creases.
         """
-        xa, ya = np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float))
-        _, _, idx = self.surface(xa, ya)
+        _, _, idx = self.surface(x, y)
+        xa, ya = np.broadcast_arrays(_query("x", x), _query("y", y))
         out = np.full(xa.shape, np.inf)
         for i, b in enumerate(self.blocks):
             _, _, e = b.top_face(xa, ya)
@@ -251,6 +314,9 @@ class Terrain:
         call: this module and the description stay free of the engine)."""
         from zmpbench.terrain.pybullet_geometry import build_terrain
 
+        lateral_friction = in_range("lateral_friction", lateral_friction, 0.0, 10.0,
+                                    low_open=True, error=TerrainError)  # fmt: skip
+        restitution = in_range("restitution", restitution, 0.0, 1.0, error=TerrainError)
         return build_terrain(
             self, client, lateral_friction=lateral_friction, restitution=restitution
         )

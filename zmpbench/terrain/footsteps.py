@@ -36,7 +36,7 @@ from typing import Any
 
 import numpy as np
 
-from zmpbench.checks import integer, non_negative, positive
+from zmpbench.checks import as_float, boolean, choice, in_range, integer, positive, sequence
 from zmpbench.frames import foot_frame, rpy_matrix
 from zmpbench.plan import FootShape, Footstep, FootstepPlan
 from zmpbench.terrain.base import Terrain, TerrainError
@@ -51,11 +51,37 @@ STEP_WIDTH_M = 0.078
 #: CoM phases (share of the way from the rear to the front foot) checked in double support: the
 #: convolution-sum CoM of the paper walk is at 0.19 at landing and 0.80 at lift-off.
 DSP_PHASES = (0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8)
+#: Longest footstep spacing and step width the planner takes [m] (it searches in 1 mm steps).
+MAX_SPACING_M = 1.0
+#: Most forward footsteps of one planned walk (``n_steps``, or until ``walk_end``).
+MAX_TERRAIN_STEPS = 1000
+
+
+def _terrain(value: Any) -> Terrain:
+    if not isinstance(value, Terrain):
+        raise TerrainError("terrain", type(value).__name__, "a zmpbench.terrain.Terrain")
+    return value
+
+
+def _footstep(name: str, value: Any) -> Footstep:
+    if not isinstance(value, Footstep):
+        raise TerrainError(name, type(value).__name__, "a Footstep")
+    return value
+
+
+def _shape(value: Any) -> FootShape:
+    if value is None:
+        return FootShape()
+    if not isinstance(value, FootShape):
+        raise TerrainError("foot_shape", value, "a FootShape or None (the HOAP-2 sole)")
+    return value
 
 
 def foot_on_surface(terrain: Terrain, step: Footstep, shape: FootShape | None = None) -> np.ndarray:
     """Signed heights [m] of the sole's four corners above the surface (0: on it), shape (4,)."""
-    shape = shape or FootShape()
+    _terrain(terrain)
+    _footstep("step", step)
+    shape = _shape(shape)
     f = foot_frame(step)
     hl, hw = shape.length / 2.0, shape.width / 2.0
     local = np.array([[hl, hw, 0.0], [hl, -hw, 0.0], [-hl, hw, 0.0], [-hl, -hw, 0.0]])
@@ -85,6 +111,10 @@ def _on_one_face(terrain: Terrain, x: float, y: float, shape: FootShape, margin:
 
 def footstep_on(terrain: Terrain, foot: str, x: float, y: float, yaw: float = 0.0) -> Footstep:
     """A footstep of ``foot`` with its sole centre at (x, y) on the surface, flat on it."""
+    _terrain(terrain)
+    choice("foot", foot, ("left", "right"), TerrainError)
+    x, y = as_float("x", x, TerrainError), as_float("y", y, TerrainError)
+    yaw = as_float("yaw", yaw, TerrainError)
     z = float(terrain.height(x, y))
     if not math.isfinite(z):
         raise TerrainError("footstep (x, y)", (x, y), "a point over the terrain's surface")
@@ -113,13 +143,27 @@ def pair_reachable(
     :class:`~zmpbench.robots.UnreachableError` limit met (e.g. ``"reach"``,
     ``"rleg_ankle_pitch"``) with the phase, or None.
     """
-    from zmpbench.robots import UnreachableError, get_robot
+    from zmpbench.robots import Robot, UnreachableError, get_robot
     from zmpbench.sim.settings import ComHeightSettings
 
+    _footstep("rear", rear)
+    _footstep("front", front)
     robot = get_robot() if robot is None else robot
+    if not isinstance(robot, Robot):
+        raise TerrainError("robot", type(robot).__name__, "a zmpbench.robots.Robot or None")
+    phases = [
+        in_range(f"phases[{i}]", v, 0.0, 1.0, error=TerrainError)
+        for i, v in enumerate(
+            sequence("phases", phases, "CoM phases in [0, 1]", 1000, TerrainError)
+        )
+    ]
     h0, offset, tilt = robot.walking_com_height(pose)
     H = h0 if com_height is None else positive("com_height", com_height, TerrainError)
-    beta = ComHeightSettings().rise_fraction if rise_fraction is None else float(rise_fraction)
+    beta = (
+        ComHeightSettings().rise_fraction
+        if rise_fraction is None
+        else in_range("rise_fraction", rise_fraction, 0.0, 1.0, error=TerrainError)
+    )
     pa, pb = np.asarray(rear.position), np.asarray(front.position)
     z_low, dz = min(pa[2], pb[2]), abs(pb[2] - pa[2])
     heading = math.atan2(
@@ -177,14 +221,22 @@ def plan_footsteps(
     Returns:
         the initial stance (two footsteps), the forward footsteps and the closing step.
     """
-    shape = foot_shape or FootShape()
-    L = positive("step_length", step_length, TerrainError)
-    L_max = positive("max_step_length", max_step_length, TerrainError)
-    w = positive("step_width", step_width, TerrainError)
-    margin = non_negative("edge_margin", edge_margin, TerrainError)
-    if first_swing not in ("left", "right"):
-        raise TerrainError("first_swing", first_swing, "'left' or 'right'")
-    limit = None if n_steps is None else integer("n_steps", n_steps, 1, 1000, TerrainError)
+    _terrain(terrain)
+    shape = _shape(foot_shape)
+    L, L_max, w = (
+        in_range(name, v, 0.0, MAX_SPACING_M, low_open=True, error=TerrainError)
+        for name, v in (
+            ("step_length", step_length),
+            ("max_step_length", max_step_length),
+            ("step_width", step_width),
+        )
+    )
+    margin = in_range("edge_margin", edge_margin, 0.0, MAX_SPACING_M, error=TerrainError)
+    choice("first_swing", first_swing, ("left", "right"), TerrainError)
+    boolean("check_reach", check_reach, TerrainError)
+    limit = (
+        None if n_steps is None else integer("n_steps", n_steps, 1, MAX_TERRAIN_STEPS, TerrainError)
+    )
     other = "left" if first_swing == "right" else "right"
     side = {"left": w / 2.0, "right": -w / 2.0}
     feet = (first_swing, other)
@@ -206,6 +258,12 @@ def plan_footsteps(
 
     x, k = 0.0, 0
     while (limit is None and x < terrain.walk_end - 1e-9) or (limit is not None and k < limit):
+        if k >= MAX_TERRAIN_STEPS:
+            raise TerrainError(
+                "terrain.walk_end", terrain.walk_end,
+                f"an end the walk reaches within {MAX_TERRAIN_STEPS} footsteps "
+                f"(MAX_TERRAIN_STEPS; x = {x:.3f} m after them)",
+            )  # fmt: skip
         foot = feet[k % 2]
         y = side[foot]
         cur = next((t for t in treads if t[0] - 1e-9 <= x <= t[1] + 1e-9), None)
@@ -307,9 +365,25 @@ def terrain_plan(
     """
     from zmpbench.sim.controller import walking_com_height
 
-    steps = (
-        tuple(footsteps) if footsteps is not None else plan_footsteps(terrain, n_steps, **placement)
-    )
+    _terrain(terrain)
+    known = {"step_length", "max_step_length", "step_width", "first_swing", "foot_shape",
+             "edge_margin", "check_reach"}  # fmt: skip
+    unknown = sorted(set(placement) - known)
+    if unknown:
+        raise TerrainError(
+            "terrain_plan option",
+            unknown[0],
+            f"a placement option of plan_footsteps: {sorted(known)}",
+        )
+    if footsteps is not None:
+        steps = tuple(
+            _footstep(f"footsteps[{i}]", f)
+            for i, f in enumerate(
+                sequence("footsteps", footsteps, "a sequence of Footsteps", 10_002, TerrainError)
+            )
+        )
+    else:
+        steps = plan_footsteps(terrain, n_steps, **placement)
     n = len(steps) - 2
     if n < 1:
         raise TerrainError("footsteps", len(steps), "at least 3 (the stance and one swing)")

@@ -6,7 +6,9 @@ Blocks are ``BLOCK_DEPTH_M`` thick below their lowest top point, so their bottom
 
 Parameter limits (each raises :class:`~zmpbench.terrain.base.TerrainError` naming the limit):
 
-* heights and lengths: a negative height, a non-positive length or count is refused;
+* heights and lengths: a negative height, a non-positive length or count is refused, and so
+  are heights above ``MAX_HEIGHT_M`` = 10 m, lengths and starts above ``MAX_LENGTH_M`` = 100 m
+  and more than 100 steps, tiles or slope segments;
 * treads (stairs, rough tiles): at least the sole length, ``FOOT_LENGTH_M`` = 0.098 m (HOAP-2,
   :class:`zmpbench.plan.FootShape`), since a footstep must lie entirely on one tread;
 * slopes: ``MAX_SLOPE_UP_DEG`` = 18.0 deg up and ``MAX_SLOPE_DOWN_DEG`` = 19.5 deg down. These are
@@ -26,7 +28,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from zmpbench.checks import as_float, integer
+from zmpbench.checks import as_float, integer, sequence
 from zmpbench.terrain.base import Block, Terrain, TerrainError
 
 #: HOAP-2 sole length [m] (the shortest tread a footstep fits on).
@@ -39,6 +41,10 @@ WIDTH_M = 0.6
 BLOCK_DEPTH_M = 0.05
 #: Length of the flat plateau or landing after a feature [m].
 PLATEAU_M = 1.0
+#: Largest height [m], length and start [m], and count of steps, tiles or segments accepted.
+MAX_HEIGHT_M = 10.0
+MAX_LENGTH_M = 100.0
+MAX_FEATURES = 100
 
 STAIR_RGBA = ((0.55, 0.62, 0.72, 1.0), (0.45, 0.52, 0.64, 1.0))
 SLOPE_RGBA = ((0.62, 0.70, 0.56, 1.0), (0.52, 0.62, 0.48, 1.0), (0.44, 0.55, 0.42, 1.0))
@@ -48,6 +54,8 @@ def _length(name: str, v: float) -> float:
     x = as_float(name, v, TerrainError)
     if not x > 0.0:
         raise TerrainError(name, v, "a length > 0 m")
+    if x > MAX_LENGTH_M:
+        raise TerrainError(name, v, f"a length <= {MAX_LENGTH_M:g} m (MAX_LENGTH_M)")
     return x
 
 
@@ -60,6 +68,17 @@ def _height(name: str, v: float) -> float:
             "a height >= 0 m",
             "heights are magnitudes; the terrain's name gives the direction",
         )
+    if x > MAX_HEIGHT_M:
+        raise TerrainError(name, v, f"a height <= {MAX_HEIGHT_M:g} m (MAX_HEIGHT_M)")
+    return x
+
+
+def _start(v: float) -> float:
+    x = as_float("start", v, TerrainError)
+    if x < 0.1:
+        raise TerrainError("start", v, "a start >= 0.1 m", "the initial stance is on flat ground")
+    if x > MAX_LENGTH_M:
+        raise TerrainError("start", v, f"a start <= {MAX_LENGTH_M:g} m (MAX_LENGTH_M)")
     return x
 
 
@@ -125,15 +144,17 @@ def slope_transition(
         start: x where the first segment starts [m].
         plateau: length of the flat top (or bottom) after the last segment [m].
     """
-    angles = [_slope(f"angles_deg[{i}]", a) for i, a in enumerate(angles_deg)]
-    lens = [_length(f"lengths[{i}]", v) for i, v in enumerate(lengths)]
+    accepted = f"a sequence of 1 to {MAX_FEATURES} slope angles [deg]"
+    angles_in = sequence("angles_deg", angles_deg, accepted, MAX_FEATURES, TerrainError)
+    lengths_in = sequence("lengths", lengths, "a sequence of lengths [m]", MAX_FEATURES,
+                          TerrainError)  # fmt: skip
+    angles = [_slope(f"angles_deg[{i}]", a) for i, a in enumerate(angles_in)]
+    lens = [_length(f"lengths[{i}]", v) for i, v in enumerate(lengths_in)]
     if len(angles) != len(lens) or not angles:
-        raise TerrainError("lengths", list(lengths), f"{len(angles)} lengths, one per angle (>= 1)")
-    x0 = as_float("start", start, TerrainError)
-    if x0 < 0.1:
-        raise TerrainError(
-            "start", start, "a start >= 0.1 m", "the initial stance is on flat ground"
-        )
+        raise TerrainError("lengths", list(lens), f"{len(angles)} lengths, one per angle (>= 1)")
+    if not isinstance(name, str) or not name:
+        raise TerrainError("name", name, "a non-empty name (str)")
+    x0 = _start(start)
     plat = _length("plateau", plateau)
     xs, zs = [x0], [0.0]
     for a, ln in zip(angles, lens, strict=True):
@@ -191,12 +212,8 @@ def _rename_params(t: Terrain, params: dict) -> Terrain:
 def _stairs(name: str, rise: float, tread: float, n_steps: int, start: float, landing: float, down: bool) -> Terrain:  # fmt: skip
     h = _height("height", rise)
     ln = _tread("length", tread)
-    n = integer("n_steps", n_steps, 1, 100, TerrainError)
-    x0 = as_float("start", start, TerrainError)
-    if x0 < 0.1:
-        raise TerrainError(
-            "start", start, "a start >= 0.1 m", "the initial stance is on flat ground"
-        )
+    n = integer("n_steps", n_steps, 1, MAX_FEATURES, TerrainError)
+    x0 = _start(start)
     land = _tread("landing", landing)
     sign = -1.0 if down else 1.0
     bottom = min(0.0, sign * n * h) - BLOCK_DEPTH_M
@@ -257,12 +274,8 @@ def rough(
     """
     h = _height("max_height", max_height)
     ln = _tread("tile_length", tile_length)
-    n = integer("n_tiles", n_tiles, 1, 100, TerrainError)
-    x0 = as_float("start", start, TerrainError)
-    if x0 < 0.1:
-        raise TerrainError(
-            "start", start, "a start >= 0.1 m", "the initial stance is on flat ground"
-        )
+    n = integer("n_tiles", n_tiles, 1, MAX_FEATURES, TerrainError)
+    x0 = _start(start)
     s = integer("seed", seed, 0, None, TerrainError)
     tops = np.random.default_rng(s).uniform(0.0, h, n) if h > 0 else np.zeros(n)
     blocks, treads = [], []
