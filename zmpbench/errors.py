@@ -70,6 +70,11 @@ class ParameterError(ValidationError):
     """A generator (or other component) was given an unknown or out-of-range parameter."""
 
 
+class DisplayError(ParameterError):
+    """``gui=True`` where PyBullet cannot open its window (no display, or one that cannot be
+    reached); checked in a child process (:func:`zmpbench.sim.display.require_gui`)."""
+
+
 class UnknownNameError(ZmpBenchError, KeyError):
     """Nothing of this kind is registered under the requested name.
 
