@@ -48,6 +48,13 @@ ESTIMATORS = ("kinematic", "ground_truth")
 ENGINES = ("pybullet",)
 #: Default servo bandwidth [1/s]: PyBullet position gain = bandwidth * physics_dt.
 DEFAULT_SERVO_BANDWIDTH = 500.0
+#: Longest simulated walk [s] (``timing.max_time``'s range too; the 1,000-step benchmark walk
+#: lasts 1503.7 s) and most physics steps one walk records (each keeps ~100 numbers: 4e6 steps
+#: are about 3 GB; 3600 s at the default 1 kHz is 3.6e6).
+MAX_SIMULATED_TIME_S = 3600.0
+MAX_PHYSICS_STEPS = 4_000_000
+#: Most pushes of one walk (the loop checks each at every physics step).
+MAX_PUSHES = 1000
 
 
 def in_range(name: str, value: Any, low: float, high: float, **kw: Any) -> float:
@@ -109,9 +116,15 @@ class TimingSettings:
         object.__setattr__(self, "control_dt", None if self.control_dt is None else cdt)
         if self.max_time is not None:
             object.__setattr__(
-                self, "max_time", in_range("timing.max_time", self.max_time, 0.0, 3600.0,
-                                           low_open=True)
+                self, "max_time", in_range("timing.max_time", self.max_time, 0.0,
+                                           MAX_SIMULATED_TIME_S, low_open=True)
             )  # fmt: skip
+            if self.max_time / pdt > MAX_PHYSICS_STEPS:
+                raise ParameterError(
+                    "timing.max_time", self.max_time,
+                    f"at most {MAX_PHYSICS_STEPS:,} physics steps (MAX_PHYSICS_STEPS), i.e. "
+                    f"<= {MAX_PHYSICS_STEPS * pdt:g} s at physics_dt = {pdt:g} s",
+                )  # fmt: skip
 
     @property
     def control_every(self) -> int:
@@ -152,10 +165,7 @@ class SwingSettings:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "height", in_range("swing.height", self.height, 0.0, 0.1))
-        try:
-            w0, w1 = (float(w) for w in self.window)
-        except (TypeError, ValueError):
-            raise ParameterError("swing.window", self.window, "two shares (start, end)") from None
+        w0, w1 = finite_vector("swing.window", self.window, 2, ParameterError)
         if not (w0 >= 0.0 and w1 >= 0.0 and w0 + w1 < 1.0):
             raise ParameterError("swing.window", self.window, "two shares >= 0 summing to < 1")
         object.__setattr__(self, "window", (w0, w1))
@@ -349,11 +359,21 @@ class DisturbanceSettings:
     def __post_init__(self) -> None:
         if isinstance(self.pushes, (str, bytes, Mapping)) or not isinstance(self.pushes, Sequence):
             raise ParameterError("disturbances.pushes", self.pushes, "a sequence of pushes")
+        if len(self.pushes) > MAX_PUSHES:
+            raise ParameterError(
+                "len(disturbances.pushes)", len(self.pushes),
+                f"at most {MAX_PUSHES} pushes (MAX_PUSHES)",
+            )  # fmt: skip
         pushes = []
         for i, push in enumerate(self.pushes):
             if isinstance(push, Mapping):
                 try:
                     push = Push(**push)
+                except ParameterError as exc:
+                    raise ParameterError(
+                        f"disturbances.pushes[{i}].{exc.name.removeprefix('push.')}",
+                        exc.value, exc.accepted, exc.why,
+                    ) from None  # fmt: skip
                 except TypeError:
                     raise ParameterError(
                         f"disturbances.pushes[{i}]", push, "start, duration and force"
@@ -648,6 +668,9 @@ def servo_gain(settings: WalkSettings) -> float:
 
 
 __all__ = [
+    "MAX_PHYSICS_STEPS",
+    "MAX_PUSHES",
+    "MAX_SIMULATED_TIME_S",
     "ComHeightSettings",
     "ContactSettings",
     "DisturbanceSettings",
