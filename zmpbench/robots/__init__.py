@@ -77,6 +77,10 @@ def list_robots() -> list[str]:
 def robot_class(name: str) -> type[Robot]:
     """The class registered under ``name``; :class:`UnknownRobotError` lists the known ones."""
     _load_entry_points()
+    if not isinstance(name, str):
+        from zmpbench.errors import ParameterError
+
+        raise ParameterError("robot", name, f"a robot name (str): one of {sorted(_registry)}")
     try:
         return _registry[name]
     except KeyError:
@@ -85,6 +89,8 @@ def robot_class(name: str) -> type[Robot]:
 
 def get_robot(name: str = DEFAULT_ROBOT) -> Robot:
     """The robot registered under ``name`` (one cached, immutable instance per name)."""
+    if not isinstance(name, str):
+        robot_class(name)  # the typed error naming the value
     robot = _instances.get(name)
     if robot is None:
         robot = _instances[name] = robot_class(name)()

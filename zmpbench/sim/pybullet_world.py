@@ -23,7 +23,7 @@ import numpy as np
 import pybullet as p
 from pybullet_utils.bullet_client import BulletClient
 
-from zmpbench.checks import positive
+from zmpbench.checks import boolean, in_range, integer, non_negative, positive
 from zmpbench.errors import ParameterError
 from zmpbench.frames import rot_z
 from zmpbench.sim.world import Measurement, World
@@ -59,12 +59,26 @@ class PyBulletWorld(World):
         gui: bool = False,
         urdf_path: Any = None,
     ) -> None:
+        from zmpbench.robots import Robot
+        from zmpbench.terrain.base import check_terrain
+
+        if not isinstance(robot, Robot):
+            raise ParameterError("robot", type(robot).__name__, "a zmpbench.robots.Robot")
         self.robot_model = robot
         self.timestep = positive("timestep", timestep, ParameterError)
-        self.position_gain = float(position_gain)
-        self.velocity_gain = float(velocity_gain)
+        self.position_gain = positive("position_gain", position_gain, ParameterError)
+        self.velocity_gain = non_negative("velocity_gain", velocity_gain, ParameterError)
+        lateral_friction = in_range("lateral_friction", lateral_friction, 0.0, 10.0,
+                                    low_open=True, error=ParameterError)  # fmt: skip
+        solver_iterations = integer("solver_iterations", solver_iterations, 1, 10000,
+                                    ParameterError)  # fmt: skip
+        check_terrain(terrain)
         self.max_torque = float(robot.max_torque)
         self.max_velocity = float(robot.max_velocity)
+        if boolean("gui", gui, ParameterError):
+            from zmpbench.sim.display import require_gui
+
+            require_gui()  # a GUI connection that fails would end the interpreter
         self.client = BulletClient(connection_mode=p.GUI if gui else p.DIRECT)
         c = self.client
         c.resetSimulation()

@@ -33,7 +33,8 @@ from typing import Any
 
 import numpy as np
 
-from zmpbench.checks import positive
+from zmpbench.checks import boolean, positive
+from zmpbench.errors import ParameterError
 from zmpbench.plan import FootstepPlan
 from zmpbench.reference import ZmpReference, zmp_reference
 from zmpbench.sim.controller import WalkingController
@@ -177,17 +178,35 @@ def simulate_walk(
         on_step: called as ``on_step(t, world)`` after every physics step (e.g. to render
             snapshots); it must not change the world.
         gui: watch the walk in PyBullet's window (needs a display); the numbers are the same as
-            headless.
+            headless. Whether the window can be opened is checked first in a child process
+            (:func:`zmpbench.sim.display.require_gui`): without a usable display this raises
+            :class:`~zmpbench.errors.DisplayError` instead of ending the interpreter.
         **flat: settings by their flat names of earlier versions (``swing_height=0.03``,
             ``solver_iterations=50``, ``pushes=[...]``: :data:`~zmpbench.sim.settings.FLAT_NAMES`)
             or dotted paths are not allowed here (use ``settings.replace``); an unknown name is a
             :class:`ParameterError`.
+
+    Raises:
+        ParameterError (or a subclass: PlanError, TerrainError, DisplayError, ...): a bad
+            argument or setting, named, before anything is planned or simulated; a plan longer
+            than the caps of :func:`~zmpbench.sim.controller.check_walk_size`.
     """
     t_start = time.perf_counter()
+    if controller_options is not None and not isinstance(controller_options, Mapping):
+        raise ParameterError(
+            "controller_options", controller_options, "a mapping of settings by flat name"
+        )
     options = {**dict(controller_options or {}), **flat}
     settings = with_options(settings, options, "controller_options[{name}]")
     if fall is not None:
         settings = settings.replace(fall=fall)
+    if on_step is not None and not callable(on_step):
+        raise ParameterError("on_step", on_step, "a callable on_step(t, world), or None")
+    if boolean("gui", gui, ParameterError):
+        from zmpbench.sim.display import require_gui
+
+        require_gui()
+    stabilizer = get_stabilizer(settings.feedback.stabilizer)
     rng = np.random.default_rng(settings.disturbances.seed)
     ctrl = WalkingController(
         plan, generator_name, generator_params, settings, robot=robot, terrain=terrain,
@@ -199,7 +218,6 @@ def simulate_walk(
     end = ctrl.end_time if tm.max_time is None else min(ctrl.end_time, tm.max_time)
     n = int(math.floor(end / dt + 1e-9))
     fine = zmp_reference(ctrl.plan, dt, ctrl.reference.shape)
-    stabilizer = get_stabilizer(settings.feedback.stabilizer)
     t_sim0 = time.perf_counter()
     with _make_world(settings, robot, terrain, gui) as world:
         z0_ground = float(np.mean([f.position[2] for f in ctrl.plan.footsteps[:2]]))

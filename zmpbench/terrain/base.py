@@ -222,8 +222,9 @@ class Terrain:
         face exists (no ground plane, outside every block) the height is NaN, the normal NaN and
         the index -2.
         """
+        qx, qy = _query("x", x), _query("y", y)
         try:
-            xa, ya = np.broadcast_arrays(_query("x", x), _query("y", y))
+            xa, ya = np.broadcast_arrays(qx, qy)
         except ValueError:
             raise TerrainError(
                 "(x, y)", (np.shape(x), np.shape(y)), "shapes that broadcast"
@@ -324,3 +325,16 @@ class Terrain:
     def describe(self) -> dict[str, Any]:
         """``{"terrain": name, "terrain_params": {...}}`` for JSON summaries."""
         return {"terrain": self.name, "terrain_params": dict(self.params)}
+
+
+def check_terrain(terrain: Any) -> Any:
+    """``terrain`` if it is a :class:`~zmpbench.terrain.Terrain` or None, else a
+    :class:`~zmpbench.terrain.TerrainError` (a name such as ``"flat"`` is not a terrain)."""
+    if terrain is not None and not isinstance(terrain, Terrain):
+        hint = (
+            f" (e.g. zmpbench.terrain.get_terrain({terrain!r}))" if isinstance(terrain, str) else ""
+        )
+        raise TerrainError(
+            "terrain", terrain, f"a zmpbench.terrain.Terrain{hint} or None (the flat plane)"
+        )
+    return terrain
