@@ -67,6 +67,12 @@ class Trajectory:
         return self.reference.dt
 
     @property
+    def max_zmp_error(self) -> float:
+        """Largest distance between the model ZMP and the reference ZMP [m]: how badly the
+        generator tracked (valid but extreme weights are not refused; this says what they did)."""
+        return float(np.max(np.linalg.norm(self.zmp - self.reference.zmp, axis=1)))
+
+    @property
     def compute_time_per_sample(self) -> float:
         """Generation wall time per sample, set-up excluded [s]."""
         return self.compute_time / max(len(self), 1)
