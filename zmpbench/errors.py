@@ -15,9 +15,9 @@ MAX_VALUE_TEXT = 300
 
 
 def value_text(value: Any) -> str:
-    """``repr(value)``, shortened for a message: long containers and strings are abbreviated
-    before their text is built (a ten-million-item list is not printed), and the text is cut at
-    :data:`MAX_VALUE_TEXT` characters."""
+    """``repr(value)``, shortened for a message on one line: long containers and strings are
+    abbreviated before their text is built (a ten-million-item list is not printed), line breaks
+    (a 2-D array's) become spaces, and the text is cut at :data:`MAX_VALUE_TEXT` characters."""
     try:
         if isinstance(value, (str, bytes)) and len(value) > MAX_VALUE_TEXT:
             text = repr(value[:MAX_VALUE_TEXT])
@@ -29,6 +29,8 @@ def value_text(value: Any) -> str:
             text = repr(value)
     except Exception:  # a value whose repr fails is still named
         text = f"<{type(value).__name__}>"
+    if "\n" in text:  # e.g. a 2-D array: one line
+        text = " ".join(text.split())
     if len(text) > MAX_VALUE_TEXT:
         text = text[: MAX_VALUE_TEXT - 3] + "..."
     return text
@@ -54,7 +56,7 @@ class ValidationError(ZmpBenchError, ValueError):
         self.why = why
         msg = f"{name} = {value_text(value)} is not accepted: expected {accepted}"
         if why:
-            msg += f" ({why})"
+            msg += f" ({' '.join(str(why).split())})"  # one line, whatever text it quotes
         super().__init__(msg)
 
 
