@@ -14,6 +14,7 @@ from hypothesis import example, given
 from hypothesis import strategies as st
 
 from tests.badinput import (
+    FEW,
     SETTINGS,
     bad_number,
     huge,
@@ -252,7 +253,7 @@ def test_the_planner_refuses_what_is_not_a_terrain(value):
     refused(lambda: terrain_plan(value), "terrain", TerrainError)
 
 
-@SETTINGS
+@FEW  # each example plans 1000 footsteps before the cap
 @given(walk_end=st.floats(200.0, MAX_COORDINATE_M))
 def test_a_walk_end_out_of_reach_is_capped(walk_end):
     exc = refused(lambda: plan_footsteps(Terrain("far", walk_end=walk_end), check_reach=False),
