@@ -7,7 +7,33 @@ offending value and the accepted range as attributes, not only as text.
 
 from __future__ import annotations
 
+import reprlib
 from typing import Any
+
+#: Longest text of a value quoted in an error message (the value itself stays in ``.value``).
+MAX_VALUE_TEXT = 300
+
+
+def value_text(value: Any) -> str:
+    """``repr(value)``, shortened for a message on one line: long containers and strings are
+    abbreviated before their text is built (a ten-million-item list is not printed), line breaks
+    (a 2-D array's) become spaces, and the text is cut at :data:`MAX_VALUE_TEXT` characters."""
+    try:
+        if isinstance(value, (str, bytes)) and len(value) > MAX_VALUE_TEXT:
+            text = repr(value[:MAX_VALUE_TEXT])
+        elif isinstance(value, (list, tuple, dict, set, frozenset)) and len(value) > 20:
+            short = reprlib.Repr()
+            short.maxlist = short.maxtuple = short.maxdict = short.maxset = 10
+            text = short.repr(value)
+        else:
+            text = repr(value)
+    except Exception:  # a value whose repr fails is still named
+        text = f"<{type(value).__name__}>"
+    if "\n" in text:  # e.g. a 2-D array: one line
+        text = " ".join(text.split())
+    if len(text) > MAX_VALUE_TEXT:
+        text = text[: MAX_VALUE_TEXT - 3] + "..."
+    return text
 
 
 class ZmpBenchError(Exception):
@@ -28,9 +54,9 @@ class ValidationError(ZmpBenchError, ValueError):
         self.value = value
         self.accepted = accepted
         self.why = why
-        msg = f"{name} = {value!r} is not accepted: expected {accepted}"
+        msg = f"{name} = {value_text(value)} is not accepted: expected {accepted}"
         if why:
-            msg += f" ({why})"
+            msg += f" ({' '.join(str(why).split())})"  # one line, whatever text it quotes
         super().__init__(msg)
 
 
@@ -44,6 +70,11 @@ class JerkBoundError(ValidationError):
 
 class ParameterError(ValidationError):
     """A generator (or other component) was given an unknown or out-of-range parameter."""
+
+
+class DisplayError(ParameterError):
+    """``gui=True`` where PyBullet cannot open its window (no display, or one that cannot be
+    reached); checked in a child process (:func:`zmpbench.sim.display.require_gui`)."""
 
 
 class UnknownNameError(ZmpBenchError, KeyError):
