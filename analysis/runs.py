@@ -57,8 +57,14 @@ import numpy as np
 from analysis.jsonio import cell, plain
 from analysis.metric_defs import RunInput, evaluate, names
 from analysis.metrics import summary
-from zmpbench.checks import as_float, integer, non_negative, positive
-from zmpbench.errors import ParameterError, ZmpBenchError
+from zmpbench.checks import as_float, integer, non_negative
+from zmpbench.errors import (
+    CapabilityError,
+    ParameterError,
+    UnknownNameError,
+    ValidationError,
+    ZmpBenchError,
+)
 from zmpbench.lipm import LIPM
 from zmpbench.plan import FootstepPlan
 from zmpbench.reference import PEAK_FACTORS, zmp_reference
@@ -74,6 +80,32 @@ KEY_VERSION = 1
 TIMING_COLUMNS = tuple(names(timing=True))
 #: Decimation of the measured traces kept for plots (1 kHz physics -> 100 Hz).
 TRACE_EVERY = 10
+
+# -- caps of a run (docs/bad-input.md) --------------------------------------------------------------
+# Each bounds the work or the memory of one run; the benchmark's 1,000-step walks and the
+# robustness study fit well inside them. A value outside is a ParameterError naming the cap.
+#: Most forward steps of a walk (``PlanSettings.n_steps``).
+MAX_STEPS = 10_000
+#: Largest |step length| and step width [m].
+MAX_STEP_LENGTH_M = 1.0
+#: Longest step (DSP + SSP) [s].
+MAX_STEP_DURATION_S = 60.0
+#: Longest standing before or after the walk [s].
+MAX_REST_S = 3600.0
+#: Largest CoM jerk bound [m/s^3] and CoM speed [m/s] of Eq. 9.
+MAX_JERK_M_S3 = 1e6
+MAX_COM_SPEED_M_S = 10.0
+#: Longest generator period [s] (the walk settings' ``timing.generator_dt`` has the same).
+MAX_DT_S = 1.0
+#: LIPM heights accepted [m].
+COM_HEIGHT_RANGE_M = (0.01, 10.0)
+#: Fewest and most generator samples of one walk (its duration / dt + 1); four make a jerk.
+MIN_SAMPLES = 4
+MAX_SAMPLES = 2_000_000
+#: Most physics steps of one simulated walk (its simulated time / physics_dt).
+MAX_PHYSICS_STEPS = 20_000_000
+#: Largest seed (the walk settings' ``disturbances.seed`` and the tables' int64 hold it).
+MAX_SEED = 2**63 - 1
 
 
 # -- terrains -------------------------------------------------------------------------------------
@@ -266,12 +298,28 @@ class PlanSettings:
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
-        set_(self, "n_steps", integer("plan.n_steps", self.n_steps, 1, error=ParameterError))
-        set_(self, "step_length", as_float("plan.step_length", self.step_length, ParameterError))
-        for name in ("step_width", "step_duration", "max_jerk", "dt"):
-            set_(self, name, positive(f"plan.{name}", getattr(self, name), ParameterError))
-        for name in ("max_com_speed", "initial_rest", "final_rest"):
-            set_(self, name, non_negative(f"plan.{name}", getattr(self, name), ParameterError))
+        if isinstance(self.n_steps, bool) or not isinstance(self.n_steps, (int, np.integer)):
+            raise ParameterError("plan.n_steps", self.n_steps, "an integer")
+        if not 1 <= self.n_steps <= MAX_STEPS:
+            raise ParameterError(
+                "plan.n_steps", self.n_steps, f"an integer in [1, {MAX_STEPS}] (cap MAX_STEPS)"
+            )
+        set_(self, "n_steps", int(self.n_steps))
+        m = MAX_STEP_LENGTH_M
+        set_(self, "step_length", _ranged("plan.step_length", self.step_length, -m, m, "m"))
+        for name, high, unit in (
+            ("step_width", MAX_STEP_LENGTH_M, "m"),
+            ("step_duration", MAX_STEP_DURATION_S, "s"),
+            ("max_jerk", MAX_JERK_M_S3, "m/s^3"),
+            ("dt", MAX_DT_S, "s"),
+        ):
+            set_(self, name, _ranged(f"plan.{name}", getattr(self, name), 0.0, high, unit, True))
+        for name, high, unit in (
+            ("max_com_speed", MAX_COM_SPEED_M_S, "m/s"),
+            ("initial_rest", MAX_REST_S, "s"),
+            ("final_rest", MAX_REST_S, "s"),
+        ):
+            set_(self, name, _ranged(f"plan.{name}", getattr(self, name), 0.0, high, unit))
         if self.dsp_duration is not None:
             d = non_negative("plan.dsp_duration", self.dsp_duration, ParameterError)
             if d >= self.step_duration:
@@ -280,8 +328,9 @@ class PlanSettings:
                 )
             set_(self, "dsp_duration", d)
         if self.com_height is not None:
-            set_(self, "com_height", positive("plan.com_height", self.com_height, ParameterError))
-        if self.shape not in SHAPES:
+            lo, hi = COM_HEIGHT_RANGE_M
+            set_(self, "com_height", _ranged("plan.com_height", self.com_height, lo, hi, "m"))
+        if not isinstance(self.shape, str) or self.shape not in SHAPES:
             raise ParameterError("plan.shape", self.shape, f"one of {list(SHAPES)}")
 
     def height(self, robot: str = "hoap2") -> float:
@@ -301,6 +350,19 @@ class PlanSettings:
             "initial_rest": self.initial_rest,
             "final_rest": self.final_rest,
         }
+
+
+def _ranged(
+    name: str, value: Any, low: float, high: float, unit: str, low_open: bool = False
+) -> float:
+    """``value`` as a finite float in ``[low, high]`` (``(low, high]``), or a ParameterError
+    naming the interval and its unit."""
+    v = as_float(name, value, ParameterError)
+    if not ((v > low if low_open else v >= low) and v <= high):
+        raise ParameterError(
+            name, value, f"a number in {'(' if low_open else '['}{low:g}, {high:g}] {unit}"
+        )
+    return v
 
 
 #: Settings of a sim-mode run: the walk's :class:`~zmpbench.sim.settings.WalkSettings` (any
@@ -356,7 +418,7 @@ class RunSpec:
             raise ParameterError("mode", self.mode, f"one of {list(MODES)}")
         object.__setattr__(self, "params", _items(self.params))
         object.__setattr__(self, "terrain_params", _items(self.terrain_params))
-        object.__setattr__(self, "seed", integer("seed", self.seed, 0, error=ParameterError))
+        object.__setattr__(self, "seed", integer("seed", self.seed, 0, MAX_SEED, ParameterError))
 
     @classmethod
     def make(
@@ -447,7 +509,9 @@ def build_plan(spec: RunSpec) -> FootstepPlan:
     if spec.plan_file is not None:
         from zmpbench.plan_file import plan_from_dict
 
-        return plan_from_dict(json.loads(spec.plan_file), source="the run's plan file")
+        plan = plan_from_dict(json.loads(spec.plan_file), source="the run's plan file")
+        check_size(spec, plan)
+        return plan
     if spec.terrain == "flat" and not spec.terrain_params:
         plan = FootstepPlan.straight_walk(**s.walk_kwargs())
     else:
@@ -469,7 +533,39 @@ def build_plan(spec: RunSpec) -> FootstepPlan:
         )
     if s.dsp_duration is None:
         plan = plan.with_dsp_from_jerk_bound(s.max_jerk, s.max_com_speed, _height(spec))
+    check_size(spec, plan)
     return plan
+
+
+def check_size(spec: RunSpec, plan: FootstepPlan) -> None:
+    """Refuse a run too small or too large to compute: fewer than :data:`MIN_SAMPLES` or more
+    than :data:`MAX_SAMPLES` generator samples, or (sim mode) more than
+    :data:`MAX_PHYSICS_STEPS` physics steps. Raises a :class:`ParameterError` naming the cap."""
+    dt, duration = spec.plan.dt, plan.duration
+    samples = duration / dt + 1
+    if samples < MIN_SAMPLES:
+        raise ParameterError(
+            "plan.dt", dt, f"a generator period giving at least {MIN_SAMPLES} samples over "
+            f"the walk's {duration:g} s, i.e. <= {duration / (MIN_SAMPLES - 1):.4g} s",
+        )  # fmt: skip
+    if samples > MAX_SAMPLES:
+        raise ParameterError(
+            "plan.dt", dt, f"a generator period giving at most {MAX_SAMPLES:,} samples (cap "
+            f"MAX_SAMPLES) over the walk's {duration:.6g} s, i.e. >= {duration / (MAX_SAMPLES - 1):.3g} s; "
+            "or a shorter walk",
+        )  # fmt: skip
+    if spec.mode == "sim":
+        timing = spec.sim.timing
+        simulated = timing.settle_time + (
+            duration if timing.max_time is None else min(duration, timing.max_time)
+        )
+        steps = simulated / timing.physics_dt
+        if steps > MAX_PHYSICS_STEPS:
+            raise ParameterError(
+                "simulated time", f"{simulated:.6g} s", f"at most {MAX_PHYSICS_STEPS:,} physics "
+                f"steps (cap MAX_PHYSICS_STEPS): {MAX_PHYSICS_STEPS * timing.physics_dt:g} s at "
+                f"physics_dt = {timing.physics_dt:g} s; a shorter walk or timing.max_time",
+            )  # fmt: skip
 
 
 def _bound(spec: RunSpec) -> float | None:
@@ -563,18 +659,48 @@ def error_row(spec: RunSpec, exc: BaseException) -> dict[str, Any]:
     return out
 
 
+#: The errors that say an input was bad (exit code 2 on the command line), wherever raised.
+BAD_INPUT_ERRORS: tuple[type[BaseException], ...] = (
+    ValidationError,
+    UnknownNameError,
+    CapabilityError,
+)
+
+
+def is_bad_input(error: BaseException | str | None) -> bool:
+    """Whether an exception, or the ``error`` text of an error row (``"TypeName: message"``),
+    is one of :data:`BAD_INPUT_ERRORS` (a bad value found only when the run ran)."""
+    if error is None:
+        return False
+    if isinstance(error, BaseException):
+        return isinstance(error, BAD_INPUT_ERRORS)
+    name = str(error).partition(":")[0].strip()
+    todo, seen = list(BAD_INPUT_ERRORS), set()
+    while todo:
+        cls = todo.pop()
+        if cls.__name__ == name:
+            return True
+        if cls not in seen:
+            seen.add(cls)
+            todo.extend(cls.__subclasses__())
+    return False
+
+
 def execute_with_traces(
-    spec: RunSpec, gui: bool = False
+    spec: RunSpec, gui: bool = False, reraise: tuple[type[BaseException], ...] = ()
 ) -> tuple[dict[str, Any], dict[str, np.ndarray] | None]:
     """Run ``spec``: its row (see the module docstring) and its traces for plots
     (``times``, ``zmp``, ``com``, ``zmp_reference``; measured at 100 Hz in sim mode, the plan in
     model mode). A zmpbench error inside the run (e.g. a QP solver failure, an unreachable plan)
-    gives an error row and no traces; anything else propagates."""
+    gives an error row and no traces, unless it is one of ``reraise`` (``zmpbench run`` passes
+    :data:`BAD_INPUT_ERRORS`: a bad value is exit code 2, not a row); anything else propagates."""
     try:
         if spec.mode == "model":
             return _run_model(spec)
         return _run_sim(spec, gui=gui)
     except ZmpBenchError as exc:
+        if reraise and isinstance(exc, reraise):
+            raise
         return error_row(spec, exc), None
 
 
