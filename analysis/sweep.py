@@ -24,8 +24,12 @@ from __future__ import annotations
 import io
 import itertools
 import json
+import math
 import os
 import signal
+import sys
+import threading
+import time
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass, fields, replace
@@ -56,6 +60,13 @@ PARQUET = "results.parquet"
 TRACES = "traces"
 
 RunFn = Callable[[RunSpec], tuple[dict[str, Any], dict[str, np.ndarray] | None]]
+
+#: Most runs of one grid by default (``--max-runs`` raises it, up to :data:`MAX_RUNS_LIMIT`).
+MAX_RUNS = 10_000
+#: The largest ``max_runs`` accepted (a million specs already take about a gigabyte).
+MAX_RUNS_LIMIT = 1_000_000
+#: Most processes of a local pool (``--workers``).
+MAX_WORKERS = 256
 
 
 # -- grids ----------------------------------------------------------------------------------------
@@ -117,6 +128,7 @@ def grid_specs(
     mode: str = "model",
     seed: int = 0,
     validate: bool = True,
+    max_runs: int = MAX_RUNS,
 ) -> list[RunSpec]:
     """Every run of a grid, in a deterministic order (generator, terrain, then the grid axes).
 
@@ -131,11 +143,15 @@ def grid_specs(
             (names as in :func:`analysis.runs.split_params`). mode, seed: of every run.
         validate: build each distinct plan now, so that a grid value the plan rejects (a jerk bound
             with no DSP, Eq. 9) is a :class:`ParameterError` here and not a failed run later.
+        max_runs: the most runs the grid may hold (default :data:`MAX_RUNS`, at most
+            :data:`MAX_RUNS_LIMIT`): a larger grid is a :class:`ParameterError` naming its size,
+            raised before any spec is built.
 
     Raises:
         ParameterError: an unknown axis, generator parameter or terrain; a bad value (naming it
             and its accepted range).
     """
+    max_runs = check_max_runs(max_runs)
     plan = plan or PlanSettings()
     sim = sim or SimSettings()
     grid = {k: list(v) for k, v in (grid or {}).items()}
@@ -176,11 +192,23 @@ def grid_specs(
                 raise ParameterError("--grid", axis, grid_keys_help())
             common.append((axis, [coerce(axis, sim_types[name], v) for v in values]))
         elif axis.startswith("terrain."):
-            common.append((axis, [parse_terrain_value(v) for v in values]))
+            common.append((axis, [parse_terrain_value(v, f"--grid {axis}") for v in values]))
         elif axis in plan_types:
             common.append((axis, [coerce(f"plan.{axis}", plan_types[axis], v) for v in values]))
         else:
             raise ParameterError("--grid", axis, grid_keys_help())
+
+    size = grid_size(generators, terrains, common, param_axes)
+    if size > max_runs:
+        axes = [(a, v) for a, v in common] + [(f"param.{n}", v) for n, _, v in param_axes]
+        shape = " x ".join(f"{len(v)} {a}" for a, v in axes)
+        raise ParameterError(
+            "grid size",
+            size,
+            f"at most {max_runs:,} runs (the cap; --max-runs N or max_runs=N raises it, up to "
+            f"{MAX_RUNS_LIMIT:,})",
+            f"{len(generators)} generators x {len(terrains)} terrains x {shape or 'no axis'}",
+        )
 
     specs: list[RunSpec] = []
     seen_plans: set[tuple[PlanSettings, str]] = set()
@@ -231,16 +259,49 @@ def grid_specs(
     return specs
 
 
-def parse_terrain_value(text: Any) -> Any:
+def grid_size(
+    generators: Sequence[str],
+    terrains: Sequence[str],
+    common: Sequence[tuple[str, Sequence[Any]]],
+    param_axes: Sequence[tuple[str, str | None, Sequence[Any]]],
+) -> int:
+    """How many runs :func:`grid_specs` builds (before duplicates are dropped): per generator,
+    the terrains times the common axes times the parameter axes that generator has."""
+    base = len(terrains) * math.prod(len(v) for _, v in common)
+    total = 0
+    for gen in generators:
+        own = [
+            len(values)
+            for name, g, values in param_axes
+            if (g == gen) or (g is None and name in parameter_types(gen))
+        ]
+        total += base * math.prod(own)
+    return total
+
+
+def check_max_runs(value: Any, name: str = "max_runs") -> int:
+    """``value`` as a grid-size cap: an integer in [1, :data:`MAX_RUNS_LIMIT`]."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise ParameterError(name, value, f"an integer in [1, {MAX_RUNS_LIMIT}]")
+    if not 1 <= value <= MAX_RUNS_LIMIT:
+        raise ParameterError(name, value, f"an integer in [1, {MAX_RUNS_LIMIT}]")
+    return int(value)
+
+
+def parse_terrain_value(text: Any, name: str = "terrain") -> Any:
     """A terrain parameter from text (``--terrain-param``, a ``terrain.NAME`` grid axis): int,
-    float, bool or the text itself; a value that is not text is returned as it is."""
+    float, bool or the text itself; a value that is not text is returned as it is. A number
+    that is not finite (``nan``, ``inf``, ``1e400``) is a :class:`ParameterError` naming ``name``."""
     if not isinstance(text, str):
         return text
     for tp in (int, float, bool):
         try:
-            return coerce("terrain", tp, text)
+            value = coerce(name, tp, text)
         except ParameterError:
             continue
+        if tp is float and not math.isfinite(value):
+            raise ParameterError(name, text, "a finite number")
+        return value
     return text
 
 
@@ -270,30 +331,102 @@ class SerialExecutor:
         pass
 
 
-def _ignore_sigint() -> None:  # pragma: no cover - runs in the worker processes
+#: Seconds between two looks of a worker at its parent (:func:`end_with_parent`).
+PARENT_POLL_S = 0.5
+_PR_SET_PDEATHSIG = 1  # <linux/prctl.h>
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # it exists, owned by someone else
+        return True
+    return True
+
+
+def _pdeathsig(sig: int) -> bool:
+    """Linux: have the kernel send ``sig`` to this process when its parent thread ends
+    (``prctl(PR_SET_PDEATHSIG)``). False where that is not available."""
+    if not sys.platform.startswith("linux"):
+        return False
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        return libc.prctl(_PR_SET_PDEATHSIG, int(sig), 0, 0, 0) == 0
+    except (OSError, AttributeError):
+        return False
+
+
+def end_with_parent(parent: int, *, pdeathsig: bool = True, poll: float = PARENT_POLL_S) -> None:
+    """Make this (worker) process end when process ``parent`` ends, however it ends (a SIGKILL
+    gives it no chance to stop its workers).
+
+    Two guards: on Linux, ``prctl(PR_SET_PDEATHSIG, SIGKILL)`` (the kernel kills this process
+    when the thread that started it ends; skipped with ``pdeathsig=False``, e.g. for a pool
+    started from a thread that may end first); everywhere, a daemon thread that looks every
+    ``poll`` seconds whether this process was re-parented or ``parent`` is gone, and then
+    leaves with ``os._exit``. A parent already gone when this is called ends this process now.
+    """
+    if pdeathsig:
+        _pdeathsig(signal.SIGKILL)
+    ppid = os.getppid()
+    if not _alive(parent):
+        os._exit(1)
+
+    def watch() -> None:  # pragma: no cover - runs in the worker processes
+        while True:
+            time.sleep(poll)
+            if os.getppid() != ppid or not _alive(parent):
+                os._exit(1)
+
+    threading.Thread(target=watch, name="zmpbench-parent-watch", daemon=True).start()
+
+
+def _worker_init(parent: int, pdeathsig: bool) -> None:  # pragma: no cover - in the workers
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    end_with_parent(parent, pdeathsig=pdeathsig)
+
+
+def check_workers(value: Any, name: str = "--workers") -> int:
+    """``value`` as a number of local worker processes: an integer in [1, :data:`MAX_WORKERS`]."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise ParameterError(name, value, f"an integer in [1, {MAX_WORKERS}]")
+    if not 1 <= value <= MAX_WORKERS:
+        raise ParameterError(name, value, f"an integer in [1, {MAX_WORKERS}] (cap MAX_WORKERS)")
+    return int(value)
 
 
 class ProcessExecutor:
-    """A local ``concurrent.futures.ProcessPoolExecutor`` of ``workers`` processes.
+    """A local ``concurrent.futures.ProcessPoolExecutor`` of ``workers`` processes (at most
+    :data:`MAX_WORKERS`).
 
     Workers ignore SIGINT: Ctrl-C reaches this process only, which cancels the runs not started;
-    the runs in progress finish and their rows are kept.
+    the runs in progress finish and their rows are kept. Workers end with this process
+    (:func:`end_with_parent`): a sweep killed with SIGKILL leaves no orphan behind.
     """
 
     name = "process"
 
     def __init__(self, workers: int | None = None) -> None:
-        self.workers = int(workers or os.cpu_count() or 1)
-        if self.workers < 1:
-            raise ParameterError("--workers", workers, "an integer >= 1")
+        default = min(os.cpu_count() or 1, MAX_WORKERS)
+        self.workers = check_workers(default if workers is None else workers)
         self._pool: ProcessPoolExecutor | None = None
         #: results of the runs that finished while an interrupt shut the pool down
         self.leftovers: list[Any] = []
 
     def imap_unordered(self, fn: Callable[[Any], Any], items: Sequence[Any]) -> Iterator[Any]:
         if self._pool is None:
-            self._pool = ProcessPoolExecutor(self.workers, initializer=_ignore_sigint)
+            # the pool starts its processes from the thread that submits: the kernel's guard
+            # (PR_SET_PDEATHSIG) follows that thread, so it is used from the main thread only
+            main = threading.current_thread() is threading.main_thread()
+            self._pool = ProcessPoolExecutor(
+                self.workers,
+                initializer=_worker_init,
+                initargs=(os.getpid(), main),
+            )
         pool = self._pool
         pending = {pool.submit(fn, item) for item in items}
         try:
@@ -329,11 +462,13 @@ class DaskExecutor:
         if isinstance(address, Client):
             self.client, self._own = address, False
         else:
+            address = check_scheduler(address)
             try:
                 self.client, self._own = Client(address, timeout="10s"), True
-            except (OSError, TimeoutError) as exc:
+            except Exception as exc:  # OSError, TimeoutError, ValueError of a bad address ...
+                why = " ".join(str(exc).split()) or type(exc).__name__
                 raise ParameterError(
-                    "--scheduler", address, "the address of a running Dask scheduler", str(exc)
+                    "--scheduler", address, "the address of a running Dask scheduler", why
                 ) from None
         self.workers = max(1, len(self.client.scheduler_info().get("workers", {})))
 
@@ -353,9 +488,40 @@ class DaskExecutor:
             self.client.close()
 
 
+#: Protocols of a Dask scheduler address (``tcp://host:8786``; ``host:8786`` means tcp).
+SCHEDULER_PROTOCOLS = ("tcp", "tls", "inproc", "ucx", "ws", "wss")
+
+
+def check_scheduler(address: Any) -> str:
+    """``address`` if it looks like a Dask scheduler address (``[PROTOCOL://]HOST:PORT``, port
+    1-65535, protocol one of :data:`SCHEDULER_PROTOCOLS`; ``inproc://`` takes any name);
+    a :class:`ParameterError` otherwise (before any connection is tried)."""
+    accepted = (
+        "a Dask scheduler address [PROTOCOL://]HOST:PORT, e.g. tcp://10.0.0.1:8786 "
+        f"(PROTOCOL one of {', '.join(SCHEDULER_PROTOCOLS)})"
+    )
+    if not isinstance(address, str) or not address.strip() or any(c.isspace() for c in address):
+        raise ParameterError("--scheduler", address, accepted)
+    proto, sep, rest = address.partition("://")
+    if not sep:
+        proto, rest = "tcp", address
+    if proto not in SCHEDULER_PROTOCOLS:
+        raise ParameterError("--scheduler", address, accepted, f"unknown protocol {proto!r}")
+    if proto == "inproc":
+        return address
+    host, colon, port = rest.rpartition(":")
+    if not colon or not host or not port.isdigit() or not 1 <= int(port) <= 65535:
+        raise ParameterError("--scheduler", address, accepted, "no HOST:PORT with a port 1-65535")
+    return address
+
+
 def make_executor(kind: str = "process", workers: int | None = None, scheduler: Any = None):
     """An executor by name: ``"serial"``, ``"process"`` (default) or ``"dask"`` (needs
-    ``scheduler``). A scheduler address alone means Dask."""
+    ``scheduler``). A scheduler address alone means Dask; with ``"serial"`` it is an error."""
+    if scheduler is not None and kind == "serial":
+        raise ParameterError(
+            "--scheduler", scheduler, "no scheduler with --executor serial (a scheduler means dask)"
+        )
     if scheduler is not None and kind in ("process", "dask"):
         return DaskExecutor(scheduler)
     if kind == "dask":
@@ -484,13 +650,16 @@ def table_columns(rows: Sequence[Mapping[str, Any]]) -> list[str]:
 def write_tables(rows: Sequence[Mapping[str, Any]], folder: str | os.PathLike[str]) -> list[Path]:
     """``results.csv`` and ``results.parquet`` in ``folder``, each written atomically."""
     folder = Path(folder)
+    return [atomic_write_bytes(folder / name, data) for name, data in table_bytes(rows).items()]
+
+
+def table_bytes(rows: Sequence[Mapping[str, Any]]) -> dict[str, bytes]:
+    """The contents of ``results.csv`` and ``results.parquet`` (nothing for no rows): both made
+    before either is written, so a row the table cannot hold writes neither."""
     if not rows:
-        return []
+        return {}
     cols = table_columns(rows)
-    return [
-        atomic_write_bytes(folder / CSV, to_csv(rows, cols).encode("utf-8")),
-        atomic_write_bytes(folder / PARQUET, to_parquet_bytes(rows, cols)),
-    ]
+    return {CSV: to_csv(rows, cols).encode("utf-8"), PARQUET: to_parquet_bytes(rows, cols)}
 
 
 def write_traces(folder: Path, key: str, traces: Mapping[str, np.ndarray]) -> Path:
