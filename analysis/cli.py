@@ -11,18 +11,21 @@ its object a :class:`Command`. This module reads the group, as :mod:`zmpbench.re
 (zmpbench <- generators <- analysis <- paper_repro). A plug-in that fails to load, or whose name
 is a built-in subcommand's, is skipped with a warning naming it.
 
-Exit codes: 0 success (a fall is a result, not a failure), 2 a usage or parameter error (the
-message names the value and its accepted range; no traceback), 1 a failure (a run raised a
-zmpbench error such as a solver failure, a figure script failed), 130 interrupted (Ctrl-C; every
-finished run is kept and the same command resumes).
+Exit codes: 0 success (a fall or an IK stop is a result, not a failure), 2 a usage or parameter
+error (one line naming the option, the value and what is accepted; no traceback, no output
+written), 1 a failure of a valid run (a solver failure, a figure script failed, a full disk: one
+line; the files written are whole), 130 interrupted (Ctrl-C; every finished run is kept and the
+same command resumes). ``docs/bad-input.md`` lists the checks and the caps.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import dataclasses
 import os
 import shlex
+import stat
 import sys
 import typing
 import warnings
@@ -33,7 +36,13 @@ from pathlib import Path
 from typing import Any
 
 from analysis import jsonio
-from zmpbench.errors import UnknownGeneratorError, UnknownNameError, ValidationError, ZmpBenchError
+from zmpbench.errors import (
+    CapabilityError,
+    UnknownGeneratorError,
+    UnknownNameError,
+    ValidationError,
+    ZmpBenchError,
+)
 
 EXIT_OK, EXIT_FAILURE, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
 #: Entry-point group of the subcommands other packages add (module docstring).
@@ -67,8 +76,72 @@ SIM_OPTIONS = {
 }
 
 
+#: Largest parameter file read [bytes] (as a plan file, ``zmpbench.plan_file.MAX_FILE_BYTES``).
+MAX_PARAMS_FILE_BYTES = 1_000_000
+#: Longest error line printed [characters]; a longer one keeps its start and its end.
+MAX_MESSAGE_CHARS = 2000
+#: Set to 1 to see the traceback of an unexpected error (a bug) instead of its one line.
+TRACEBACK_ENV = "ZMPBENCH_TRACEBACK"
+
+
 class UsageError(ZmpBenchError):
     """A command-line mistake that no parameter check covers (exit code 2)."""
+
+
+#: The errors that are a bad input: exit code 2 with one line, wherever they are raised.
+USAGE_ERRORS = (ValidationError, UnknownNameError, CapabilityError, UsageError)
+
+
+def one_line(text: str, limit: int = MAX_MESSAGE_CHARS) -> str:
+    """``text`` on one line (runs of whitespace, newlines included, as one space), at most
+    ``limit`` characters (the middle of a longer one is cut: the end says what is accepted)."""
+    text = " ".join(str(text).split())
+    if len(text) > limit:
+        half = (limit - 5) // 2
+        text = f"{text[:half]} ... {text[-half:]}"
+    return text
+
+
+@contextlib.contextmanager
+def option(name: str, sources: dict[str, str] | None = None):
+    """Name the option ``name`` on a bad-input error raised inside (its line starts with it),
+    unless an inner block named one already, or ``sources`` (value name -> option, as
+    :func:`_inputs` records them) knows the option of the value the error names."""
+    try:
+        yield
+    except USAGE_ERRORS as exc:
+        if getattr(exc, "option", None) is None:
+            key = getattr(exc, "name", None)
+            known = (sources or {}).get(key) if isinstance(key, str) else None
+            exc.option = known or name  # type: ignore[union-attr]
+        raise
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with its usage errors on one line (exit code 2), like every other bad input."""
+
+    def error(self, message: str) -> typing.NoReturn:  # type: ignore[override]
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {one_line(message)} (see {self.prog} --help)\n")
+
+
+def _text_arg(what: str) -> Callable[[str], str]:
+    def parse(text: str) -> str:
+        if not text.strip():
+            raise argparse.ArgumentTypeError(f"expected {what}, got an empty value")
+        return text
+
+    parse.__name__ = what
+    return parse
+
+
+def _path_arg(what: str) -> Callable[[str], Path]:
+    def parse(text: str) -> Path:
+        if not text.strip():
+            raise argparse.ArgumentTypeError(f"expected {what}, got an empty path")
+        return Path(text)
+
+    parse.__name__ = what
+    return parse
 
 
 @dataclasses.dataclass(frozen=True)
@@ -125,18 +198,18 @@ def plugin_commands() -> dict[str, Command]:
 def _parser(plugins: dict[str, Command] | None = None) -> argparse.ArgumentParser:
     from zmpbench import __version__
 
-    ap = argparse.ArgumentParser(
+    ap = _Parser(
         prog="zmpbench",
         description="Humanoid walking pattern generators side by side (seed paper: "
         "convolution-sum walking patterns for uneven terrain).",
         epilog="Exit codes: 0 success (a fall is a result), 1 failure, 2 usage or parameter "
-        "error, 130 interrupted. See docs/cli.md.",
+        "error, 130 interrupted. See docs/cli.md and docs/bad-input.md.",
     )
     ap.add_argument("--version", action="version", version=f"zmpbench {__version__}")
     sub = ap.add_subparsers(dest="command", metavar="COMMAND", required=True)
 
-    common = argparse.ArgumentParser(add_help=False)
-    common.add_argument("--out", type=Path, help="output folder")
+    common = _Parser(add_help=False)
+    common.add_argument("--out", type=_path_arg("an output folder"), help="output folder")
     common.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
 
     g = sub.add_parser(
@@ -148,7 +221,7 @@ def _parser(plugins: dict[str, Command] | None = None) -> argparse.ArgumentParse
     )
     g.add_argument("--json", action="store_true", help="print JSON instead of text")
 
-    walk = argparse.ArgumentParser(add_help=False)
+    walk = _Parser(add_help=False)
     wg = walk.add_argument_group("the walk")
     for opt, (_, text) in PLAN_OPTIONS.items():
         wg.add_argument(opt, dest=f"plan_{PLAN_OPTIONS[opt][0]}", metavar="X", help=text)
@@ -167,7 +240,7 @@ def _parser(plugins: dict[str, Command] | None = None) -> argparse.ArgumentParse
     pg.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
                     help="a generator parameter (NAME, or GENERATOR.NAME for one generator); "
                     "repeatable")  # fmt: skip
-    pg.add_argument("--params-file", type=Path, metavar="FILE",
+    pg.add_argument("--params-file", type=_path_arg("a parameter file"), metavar="FILE",
                     help="parameters from TOML or YAML: top-level NAME = VALUE, "
                     "[GENERATOR] tables, [plan], [walk] (walk settings; [sim] is read "
                     "as [walk]) and [report] tables")  # fmt: skip
@@ -175,14 +248,17 @@ def _parser(plugins: dict[str, Command] | None = None) -> argparse.ArgumentParse
                     help="metrics of the report's table, the panels and the summary printed "
                     "(registered names, docs/cli.md; default: the registry's)")  # fmt: skip
 
-    execs = argparse.ArgumentParser(add_help=False)
+    execs = _Parser(add_help=False)
     eg = execs.add_argument_group("where the runs execute")
     eg.add_argument("--executor", choices=("serial", "process", "dask"), default="process",
                     help="serial, a local process pool (default) or Dask")  # fmt: skip
     eg.add_argument("--workers", type=int, default=None, metavar="N",
-                    help="processes of the local pool (default: one per core)")  # fmt: skip
-    eg.add_argument("--scheduler", metavar="ADDRESS",
+                    help="processes of the local pool, 1 to 256 (default: one per core)")  # fmt: skip
+    eg.add_argument("--scheduler", metavar="ADDRESS", type=_text_arg("a scheduler address"),
                     help="a Dask scheduler address, e.g. tcp://10.0.0.1:8786 (implies dask)")  # fmt: skip
+    eg.add_argument("--max-runs", type=int, default=None, metavar="N",
+                    help="refuse a grid of more than N runs (default 10000, the cap; at most "
+                    "1000000)")  # fmt: skip
     eg.add_argument("--no-plots", action="store_true", help="skip the figures")
 
     r = sub.add_parser(
@@ -196,7 +272,7 @@ def _parser(plugins: dict[str, Command] | None = None) -> argparse.ArgumentParse
     r.add_argument("--terrain", default="flat", help="terrain name (default flat)")
     r.add_argument("--terrain-param", action="append", default=[], metavar="NAME=VALUE",
                    help="a terrain parameter; repeatable")  # fmt: skip
-    r.add_argument("--plan-file", type=Path, default=None, metavar="FILE",
+    r.add_argument("--plan-file", type=_path_arg("a plan file"), default=None, metavar="FILE",
                    help="walk the footsteps and timing of a plan file (YAML, JSON or TOML; "
                    "docs/plans.md) instead of the walk options")  # fmt: skip
     r.add_argument("--shape", default=None, help="ZMP transfer: linear (default), switch, "
@@ -266,11 +342,76 @@ def choose_names(text: str | None, known: Sequence[str], what: str) -> list[str]
     return list(dict.fromkeys(names))
 
 
+def _read_input_file(path: Path, opt: str, limit: int = MAX_PARAMS_FILE_BYTES) -> str:
+    """The UTF-8 text of a file given as ``opt``: a regular, readable text file of at most
+    ``limit`` bytes; a :class:`ValidationError` naming ``opt`` and the path otherwise."""
+    text = str(path)
+
+    def fail(accepted: str, why: str | None = None) -> ValidationError:
+        return ValidationError(opt, text, accepted, why)
+
+    try:
+        st = os.stat(path)
+    except FileNotFoundError:
+        raise fail("an existing file", "no such file") from None
+    except (OSError, ValueError) as exc:
+        raise fail("a readable file", getattr(exc, "strerror", None) or str(exc)) from None
+    if stat.S_ISDIR(st.st_mode):
+        raise fail("a file", "it is a directory")
+    if not stat.S_ISREG(st.st_mode):
+        raise fail("a regular file", "a pipe, socket or device")
+    if st.st_size > limit:
+        raise fail(f"a file of at most {limit:,} bytes", f"{st.st_size:,} bytes")
+    try:
+        with open(path, "rb") as fh:
+            raw = fh.read(limit + 1)
+    except OSError as exc:
+        raise fail("a readable file", exc.strerror or str(exc)) from None
+    if len(raw) > limit:
+        raise fail(f"a file of at most {limit:,} bytes", "it grew while read")
+    if b"\x00" in raw:
+        raise fail("a UTF-8 text file", "it holds NUL bytes: binary?")
+    try:
+        return raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise fail("a UTF-8 text file", f"byte {exc.start} is not UTF-8: binary?") from None
+
+
+def _yaml_problem(exc: Exception) -> str:
+    """A YAML error on one line: what is wrong and where (line, column)."""
+    problem = getattr(exc, "problem", None) or getattr(exc, "context", None)
+    mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
+    if problem and mark is not None:
+        return f"{problem} at line {mark.line + 1}, column {mark.column + 1}"
+    return one_line(str(exc)) or type(exc).__name__
+
+
+def _check_keys(data: Any, path: Path, where: str = "") -> None:
+    """Every key of every table is non-empty text (YAML also allows numbers, null, lists)."""
+    if isinstance(data, dict):
+        for key, value in data.items():
+            if not isinstance(key, str) or not key.strip():
+                raise ValidationError(
+                    "--params-file", str(path), "tables whose keys are names (text)",
+                    f"key {key!r}{' in ' + where if where else ''}",
+                )  # fmt: skip
+            _check_keys(value, path, f"{where}.{key}" if where else key)
+    elif isinstance(data, list):
+        for i, value in enumerate(data):
+            _check_keys(value, path, f"{where}[{i}]")
+
+
 def load_params_file(path: Path) -> dict[str, Any]:
-    """A TOML or YAML file as a dict (its top level must be a table / mapping)."""
-    if not path.exists():
-        raise ValidationError("--params-file", str(path), "an existing file")
+    """A TOML or YAML file as a dict (its top level must be a table / mapping).
+
+    Every problem is a :class:`ValidationError` naming ``--params-file`` and the path, on one
+    line: a missing file, a directory, a pipe or device, an unreadable, binary or non-UTF-8 file,
+    one of more than :data:`MAX_PARAMS_FILE_BYTES` bytes, a syntax error (with its line and
+    column), a top level that is not a table, a key that is not text."""
     suffix = path.suffix.lower()
+    if suffix not in (".toml", ".yaml", ".yml"):
+        raise ValidationError("--params-file", str(path), "a .toml, .yaml or .yml file")
+    text = _read_input_file(path, "--params-file")
     if suffix == ".toml":
         if sys.version_info >= (3, 11):
             import tomllib
@@ -278,22 +419,87 @@ def load_params_file(path: Path) -> dict[str, Any]:
             import tomli as tomllib
 
         try:
-            data = tomllib.loads(path.read_text(encoding="utf-8"))
-        except tomllib.TOMLDecodeError as exc:
-            raise ValidationError("--params-file", str(path), "valid TOML", str(exc)) from None
-    elif suffix in (".yaml", ".yml"):
+            data = tomllib.loads(text)
+        except (tomllib.TOMLDecodeError, RecursionError, ValueError) as exc:
+            why = one_line(str(exc)) or type(exc).__name__
+            raise ValidationError("--params-file", str(path), "valid TOML", why) from None
+    else:
         import yaml
 
         try:
-            data = yaml.safe_load(path.read_text(encoding="utf-8"))
-        except yaml.YAMLError as exc:
-            raise ValidationError("--params-file", str(path), "valid YAML", str(exc)) from None
+            data = yaml.safe_load(text)
+        except (yaml.YAMLError, RecursionError, ValueError) as exc:
+            why = _yaml_problem(exc)
+            raise ValidationError("--params-file", str(path), "valid YAML", why) from None
         data = {} if data is None else data
-    else:
-        raise ValidationError("--params-file", str(path), "a .toml, .yaml or .yml file")
     if not isinstance(data, dict):
         raise ValidationError("--params-file", str(path), "a table (mapping) at the top level")
+    _check_keys(data, path)
     return data
+
+
+def check_out(path: Path, opt: str = "--out") -> Path:
+    """``path`` if it can be an output folder: an existing folder, or a path whose nearest
+    existing parent is a folder this user can write; a :class:`ValidationError` otherwise.
+    Creates nothing (:func:`made_out` does, just before the first write)."""
+    text = str(path)
+    try:
+        if path.exists() or path.is_symlink():
+            if not path.is_dir():
+                raise ValidationError(opt, text, "a folder", "it is a file")
+            base = path
+        else:
+            base = next((a for a in path.absolute().parents if a.exists()), Path("/"))
+            if not base.is_dir():
+                raise ValidationError(opt, text, "a folder path", f"{base} is a file")
+    except ValidationError:
+        raise
+    except OSError as exc:
+        raise ValidationError(opt, text, "a folder path", exc.strerror or str(exc)) from None
+    except ValueError as exc:  # e.g. an embedded NUL
+        raise ValidationError(opt, text, "a folder path", str(exc)) from None
+    if not os.access(base, os.W_OK | os.X_OK):
+        raise ValidationError(opt, text, "a folder this user can write", f"{base} is not writable")
+    return path
+
+
+@contextlib.contextmanager
+def made_out(path: Path, opt: str = "--out"):
+    """Create the output folder ``path`` and prove it writable (a probe file, removed); a
+    :class:`ValidationError` naming ``opt`` if it cannot be. If the block raises a bad-input
+    error, the folders created here are removed again when still empty: a refused command
+    leaves nothing behind."""
+    check_out(path, opt)
+    missing = []
+    for a in [path, *path.parents]:
+        if a.exists():
+            break
+        missing.append(a)
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        import tempfile
+
+        fd, probe = tempfile.mkstemp(dir=path, prefix=".zmpbench-probe-")
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        _remove_empty(missing)
+        raise ValidationError(
+            opt, str(path), "a folder this user can write", exc.strerror or str(exc)
+        ) from None
+    try:
+        yield path
+    except BaseException:
+        _remove_empty(missing)
+        raise
+
+
+def _remove_empty(folders: Sequence[Path]) -> None:
+    for a in folders:  # deepest first
+        try:
+            a.rmdir()
+        except OSError:
+            break
 
 
 @dataclasses.dataclass
@@ -305,69 +511,119 @@ class _Inputs:
 
 
 def _inputs(args: argparse.Namespace, generators: Sequence[str], shape: str | None) -> _Inputs:
-    """Generator parameters, plan and sim settings from --params-file, then the options."""
+    """Generator parameters, plan and sim settings from --params-file, then the options.
+
+    Records in ``args._sources`` which option (or file) gave each value, by the name its errors
+    carry (``plan.n_steps`` -> ``--steps``), so that an error names the option."""
     from analysis.metric_defs import report_metrics, select
     from analysis.runs import PlanSettings, SimSettings, coerce
     from analysis.sweep import parse_assignment, sim_setting_types
+    from zmpbench.sim.settings import FLAT_NAMES
 
     params: dict[str, Any] = {}
     plan_over: dict[str, Any] = {}
     sim_over: dict[str, Any] = {}
     metrics: Any = None
+    sources: dict[str, str] = getattr(args, "_sources", {})
+    args._sources = sources
+
+    def param_source(name: str, where: str) -> None:
+        sources[name] = where
+        if "." not in name:
+            for g in generators:
+                sources[f"{g}.{name}"] = where
+
+    def sim_source(name: str, where: str) -> None:
+        sources[name] = where
+        if name in FLAT_NAMES:
+            sources[FLAT_NAMES[name]] = where
+
     if args.params_file is not None:
-        data = load_params_file(args.params_file)
+        file_opt = f"--params-file {args.params_file}"
+        with option("--params-file"):
+            data = load_params_file(args.params_file)
         from zmpbench.registry import list_generators
 
         registered = set(list_generators())
-        for key, value in data.items():
-            if key == "plan" and isinstance(value, dict):
-                plan_over.update(value)
-            elif key in ("walk", "sim") and isinstance(value, dict):
-                sim_over.update(_dotted(value))
-            elif key == "report" and isinstance(value, dict):
-                metrics = report_metrics(value, f"{args.params_file}: [report]")
-            elif key in registered and isinstance(value, dict):
-                for name, v in value.items():
-                    params[f"{key}.{name}"] = v
-            elif isinstance(value, dict):
-                raise ValidationError(
-                    f"{args.params_file}: [{key}]",
-                    key,
-                    f"plan, walk, report or a registered generator, one of {sorted(registered)}",
-                )
-            else:
-                params[key] = value
+        with option(file_opt):
+            for key, value in data.items():
+                if key == "plan" and isinstance(value, dict):
+                    plan_over.update(value)
+                    for k in value:
+                        sources[f"plan.{k}"] = f"{file_opt} [plan]"
+                elif key in ("walk", "sim") and isinstance(value, dict):
+                    flat = _dotted(value)
+                    sim_over.update(flat)
+                    for k in flat:
+                        sim_source(k, f"{file_opt} [{key}]")
+                elif key == "report" and isinstance(value, dict):
+                    metrics = report_metrics(value, f"{args.params_file}: [report]")
+                elif key in registered and isinstance(value, dict):
+                    for name, v in value.items():
+                        params[f"{key}.{name}"] = v
+                        sources[f"{key}.{name}"] = f"{file_opt} [{key}]"
+                elif isinstance(value, dict):
+                    raise ValidationError(
+                        f"{args.params_file}: [{key}]",
+                        key,
+                        f"plan, walk, report or a registered generator, one of {sorted(registered)}",
+                    )
+                else:
+                    params[key] = value
+                    param_source(key, file_opt)
     for item in args.param:
-        name, value = parse_assignment(item, "--param")
+        with option("--param"):
+            name, value = parse_assignment(item, "--param")
         params[name] = value
-    for name, _ in PLAN_OPTIONS.values():
+        param_source(name, "--param")
+    for opt, (name, _) in PLAN_OPTIONS.items():
         value = getattr(args, f"plan_{name}")
         if value is not None:
             plan_over[name] = value
-    for name, _ in SIM_OPTIONS.values():
+            sources[f"plan.{name}"] = opt
+            sources.setdefault(name, opt)  # the core's checks name a field without "plan."
+    for opt, (name, _) in SIM_OPTIONS.items():
         value = getattr(args, f"sim_{name}")
         if value is not None:
             sim_over[name] = value
+            sim_source(name, opt)
     for item in args.walk_set:
-        name, value = parse_assignment(item, "--set")
+        with option("--set"):
+            name, value = parse_assignment(item, "--set")
         sim_over[name] = value
+        sim_source(name, "--set")
     if shape is not None:
         plan_over["shape"] = shape
+        sources["plan.shape"] = "--shape"
+    sources.setdefault("seed", "--seed")
     plan_types = typing.get_type_hints(PlanSettings)
     sim_types = sim_setting_types()
     for name, value in list(plan_over.items()):
-        if name not in plan_types:
-            raise ValidationError(f"plan.{name}", value, f"a plan field among {sorted(plan_types)}")
-        plan_over[name] = coerce(f"plan.{name}", plan_types[name], value)
+        with option(sources.get(f"plan.{name}", "--params-file")):
+            if not isinstance(name, str) or name not in plan_types:
+                raise ValidationError(
+                    f"plan.{name}", value, f"a plan field among {sorted(plan_types)}"
+                )
+            plan_over[name] = coerce(f"plan.{name}", plan_types[name], value)
     for name, value in list(sim_over.items()):
-        if name not in sim_types:
-            raise ValidationError(
-                "walk setting", name, f"a WalkSettings path among {sorted(SimSettings.paths())}"
-            )
-        sim_over[name] = coerce(name, sim_types[name], value)
+        with option(sources.get(name, "--set")):
+            if name not in sim_types:
+                raise ValidationError(
+                    "walk setting", name, f"a WalkSettings path among {sorted(SimSettings.paths())}"
+                )
+            sim_over[name] = coerce(name, sim_types[name], value)
     if args.metrics is not None:
-        metrics = select(args.metrics, "--metrics")
-    return _Inputs(params, PlanSettings(**plan_over), SimSettings().replace(sim_over), metrics)
+        with option("--metrics"):
+            metrics = select(args.metrics, "--metrics")
+    try:
+        plan = PlanSettings(**plan_over)
+        sim = SimSettings().replace(sim_over)
+    except USAGE_ERRORS as exc:
+        where = sources.get(getattr(exc, "name", None) or "")
+        if where is not None and getattr(exc, "option", None) is None:
+            exc.option = where  # type: ignore[union-attr]
+        raise
+    return _Inputs(params, plan, sim, metrics)
 
 
 #: The parts of WalkSettings a [walk] table may nest.
@@ -443,36 +699,66 @@ def _type_text(tp: Any) -> str:
     return tp.__name__ if isinstance(tp, type) else str(tp).replace("typing.", "")
 
 
+def _walk_options(args: argparse.Namespace) -> str:
+    """The options that made the walk, for an error of the walk as a whole (a DSP that the
+    jerk bound makes longer than the step, a walk too long for the sample cap)."""
+    if getattr(args, "plan_file", None) is not None:
+        return f"--plan-file {args.plan_file}"
+    given = [o for o, (n, _) in PLAN_OPTIONS.items() if getattr(args, f"plan_{n}") is not None]
+    if args.params_file is not None:
+        given.append(f"--params-file {args.params_file}")
+    return f"the walk ({', '.join(given) or 'default options'})"
+
+
 def cmd_run(args: argparse.Namespace, argv: Sequence[str]) -> int:
-    from analysis.runs import RunSpec, check_terrain, execute_with_traces, split_params
-    from analysis.sweep import parse_assignment, parse_terrain_value, write_tables, write_traces
-    from analysis.tables import atomic_write_text
+    from analysis.runs import (
+        BAD_INPUT_ERRORS,
+        RunSpec,
+        build_plan,
+        check_terrain,
+        execute_with_traces,
+        split_params,
+    )
+    from analysis.sweep import parse_assignment, parse_terrain_value, table_bytes, write_traces
+    from analysis.tables import atomic_write_bytes, atomic_write_text
     from zmpbench.registry import generator_class
 
-    generator_class(args.generator)  # UnknownGeneratorError lists the known ones
+    with option("GENERATOR"):
+        generator_class(args.generator)  # UnknownGeneratorError lists the known ones
     mode = args.mode or "sim"
     _check_gui(args, mode)
-    check_terrain(args.terrain)
+    with option("--terrain"):
+        check_terrain(args.terrain)
+    out = check_out(args.out or Path("results/run"))
     inp = _inputs(args, [args.generator], args.shape)
     params = split_params([args.generator], inp.params)[args.generator]
-    tparams = dict(parse_assignment(t, "--terrain-param") for t in args.terrain_param)
-    spec = RunSpec.make(
-        args.generator,
-        params,
-        terrain=args.terrain,
-        terrain_params={k: parse_terrain_value(v) for k, v in tparams.items()},
-        plan=inp.plan,
-        mode=mode,
-        seed=args.seed,
-        sim=inp.sim,
-        plan_file=args.plan_file,
-    )
-    from analysis.runs import build_plan
+    tparams: dict[str, Any] = {}
+    with option("--terrain-param"):
+        for t in args.terrain_param:
+            k, v = parse_assignment(t, "--terrain-param")
+            tparams[k] = parse_terrain_value(v, f"--terrain-param {k}")
+        if tparams:
+            from zmpbench.terrain import get_terrain
 
-    build_plan(spec)  # a plan the settings cannot make is a usage error, before any work
-    out = args.out or Path("results/run")
-    row, traces = execute_with_traces(spec, gui=args.gui)
-    out.mkdir(parents=True, exist_ok=True)
+            get_terrain(args.terrain, **tparams)  # its parameters checked by the terrain
+    with option("--plan-file", args._sources):
+        spec = RunSpec.make(
+            args.generator,
+            params,
+            terrain=args.terrain,
+            terrain_params=tparams,
+            plan=inp.plan,
+            mode=mode,
+            seed=args.seed,
+            sim=inp.sim,
+            plan_file=args.plan_file,
+        )
+    with option(_walk_options(args), args._sources):
+        build_plan(spec)  # a plan the settings cannot make is a usage error, before any work
+    with made_out(out) as out:
+        # a bad value found only by the run (a typed error) is exit code 2, and writes nothing
+        with option(_walk_options(args), args._sources):
+            row, traces = execute_with_traces(spec, gui=args.gui, reraise=BAD_INPUT_ERRORS)
     record = dict(row)
     if mode == "sim":  # every run records the settings it used and the versions it ran on
         from analysis.runs import walk_settings
@@ -480,8 +766,12 @@ def cmd_run(args: argparse.Namespace, argv: Sequence[str]) -> int:
 
         record["settings"] = walk_settings(spec).to_dict()
         record["versions"] = versions(spec.sim.engine)
-    atomic_write_text(out / "run.json", jsonio.dumps(record, indent=1) + "\n")
-    write_tables([row], out)
+    # everything serialised first: a row that cannot be written writes no file
+    run_json = jsonio.dumps(record, indent=1) + "\n"
+    tables = table_bytes([row])
+    atomic_write_text(out / "run.json", run_json)
+    for name, data in tables.items():
+        atomic_write_bytes(out / name, data)
     figs: list[str] = []
     if traces is not None:
         write_traces(out, row["key"], traces)
@@ -495,7 +785,8 @@ def cmd_run(args: argparse.Namespace, argv: Sequence[str]) -> int:
     write_report([row], out / "report.md", title=f"zmpbench run: {args.generator}",
                  command=_command_line(argv), figures=figs, metrics=inp.metrics)  # fmt: skip
     if row["status"] == "error":
-        print(f"zmpbench: run failed: {row['error']}", file=sys.stderr)
+        print(f"zmpbench run: failed: {one_line(row['error'])} (the row: {out / 'run.json'})",
+              file=sys.stderr)  # fmt: skip
         return EXIT_FAILURE
     if not args.quiet:
         print(f"{args.generator} on {args.terrain} ({mode}): {outcome(row)}")
@@ -515,12 +806,16 @@ def _many(
     metrics: list[str] | None = None,
 ) -> int:
     from analysis.report import write_report
-    from analysis.sweep import make_executor, read_traces, run_sweep
+    from analysis.sweep import check_scheduler, check_workers, make_executor, read_traces, run_sweep
 
     workers = args.workers
-    if workers is not None and workers < 1:
-        raise ValidationError("--workers", workers, "an integer >= 1")
-    executor = make_executor(args.executor, workers, args.scheduler)
+    if workers is not None:
+        check_workers(workers)
+    if args.scheduler is not None:
+        check_scheduler(args.scheduler)  # the form only; connecting comes below
+    with made_out(out) as out:
+        with option("--scheduler" if args.scheduler is not None else "--executor"):
+            executor = make_executor(args.executor, workers, args.scheduler)
     _say(args, f"{len(specs)} runs on {executor.name} ({executor.workers} workers) -> {out}/")
     try:
         outcome = run_sweep(specs, out, executor, progress=not args.quiet and None)
@@ -554,10 +849,16 @@ def _many(
                f"{report}, {out / 'results.csv'}, {out / 'results.parquet'}")  # fmt: skip
     errors = [r for r in rows if r.get("status") == "error"]
     if errors:
-        for r in errors:
-            print(f"zmpbench: run {r['key']} ({r['generator']}) failed: {r['error']}",
-                  file=sys.stderr)  # fmt: skip
-        return EXIT_FAILURE
+        from analysis.runs import is_bad_input
+
+        bad = [r for r in errors if is_bad_input(r.get("error"))]
+        first = (bad or errors)[0]
+        kind = "refused a value" if bad else "failed"
+        print(f"zmpbench {args.command}: {len(errors)} of {len(rows)} runs failed ({len(bad)} "
+              f"{kind}; first: run {first['key']} ({first['generator']}): "
+              f"{one_line(str(first['error']), 400)}); every row is in {out / 'results.csv'}",
+              file=sys.stderr)  # fmt: skip
+        return EXIT_USAGE if bad else EXIT_FAILURE
     if not args.quiet:
         from analysis.report import claims
         from analysis.tables import to_markdown
@@ -566,20 +867,32 @@ def _many(
     return EXIT_OK
 
 
+def _max_runs(args: argparse.Namespace) -> int:
+    from analysis.sweep import MAX_RUNS, check_max_runs
+
+    if args.max_runs is None:
+        return MAX_RUNS
+    return check_max_runs(args.max_runs, "--max-runs")
+
+
 def cmd_compare(args: argparse.Namespace, argv: Sequence[str]) -> int:
     from analysis.runs import SHAPES, known_terrains
     from analysis.sweep import grid_specs
     from zmpbench.registry import list_generators
 
-    gens = choose_names(args.generators, list_generators(), "generators")
+    with option("--generators"):
+        gens = choose_names(args.generators, list_generators(), "generators")
     terrains = choose_names(args.terrains, known_terrains(), "terrains")
     shapes = choose_names(args.shapes, list(SHAPES), "shapes")
     mode = args.mode or "sim"
+    max_runs = _max_runs(args)
+    out = check_out(args.out or Path("results/compare"))
     inp = _inputs(args, gens, None)
-    specs = grid_specs(gens, terrains, {"shape": shapes}, plan=inp.plan, sim=inp.sim,
-                       params=inp.params, mode=mode, seed=args.seed)  # fmt: skip
-    return _many(args, argv, specs, args.out or Path("results/compare"), "zmpbench comparison",
-                 inp.metrics)  # fmt: skip
+    with option(_walk_options(args), args._sources):
+        specs = grid_specs(gens, terrains, {"shape": shapes}, plan=inp.plan, sim=inp.sim,
+                           params=inp.params, mode=mode, seed=args.seed,
+                           max_runs=max_runs)  # fmt: skip
+    return _many(args, argv, specs, out, "zmpbench comparison", inp.metrics)
 
 
 def cmd_sweep(args: argparse.Namespace, argv: Sequence[str]) -> int:
@@ -587,23 +900,52 @@ def cmd_sweep(args: argparse.Namespace, argv: Sequence[str]) -> int:
     from analysis.sweep import grid_specs, parse_grid
     from zmpbench.registry import list_generators
 
-    gens = choose_names(args.generators, list_generators(), "generators")
+    with option("--generators"):
+        gens = choose_names(args.generators, list_generators(), "generators")
     terrains = choose_names(args.terrains, known_terrains(), "terrains")
     grid = parse_grid(args.grid)
     if not grid:
         raise UsageError("sweep: give at least one --grid AXIS=V1,V2 (see zmpbench sweep --help)")
     mode = args.mode or "model"
+    max_runs = _max_runs(args)
+    out = check_out(args.out or Path("results/sweep"))
     inp = _inputs(args, gens, args.shape)
-    specs = grid_specs(gens, terrains, grid, plan=inp.plan, sim=inp.sim, params=inp.params,
-                       mode=mode, seed=args.seed)  # fmt: skip
-    return _many(args, argv, specs, args.out or Path("results/sweep"), "zmpbench sweep",
-                 inp.metrics)  # fmt: skip
+    for axis in grid:  # an error of a grid value names its axis
+        where = f"--grid {axis}"
+        name = axis.split(".", 1)[1] if axis.startswith(("sim.", "param.", "terrain.")) else axis
+        args._sources.update({axis: where, name: where, f"plan.{axis}": where})
+        if axis.startswith("param."):
+            args._sources.update({f"{g}.{name}": where for g in gens})
+    with option("--grid", args._sources):
+        specs = grid_specs(gens, terrains, grid, plan=inp.plan, sim=inp.sim, params=inp.params,
+                           mode=mode, seed=args.seed, max_runs=max_runs)  # fmt: skip
+    return _many(args, argv, specs, out, "zmpbench sweep", inp.metrics)
 
 
 # -- entry point ----------------------------------------------------------------------------------
+def error_line(command: str, exc: BaseException, args: argparse.Namespace | None = None) -> str:
+    """The one line of a bad input: ``zmpbench COMMAND: error: OPTION: MESSAGE``. The option is
+    the one :func:`option` named, or the one that gave the value the error names."""
+    text = one_line(str(exc))
+    where = getattr(exc, "option", None)
+    if where is None and args is not None:
+        key = getattr(exc, "name", None)
+        if isinstance(key, str):
+            where = getattr(args, "_sources", {}).get(key)
+    if where and where not in text:
+        opt, _, detail = where.partition(" ")
+        text = f"{opt if detail and detail in text else where}: {text}"
+    return one_line(f"zmpbench {command}: error: {text}")
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the ``zmpbench`` command with ``argv`` (default ``sys.argv[1:]``); returns the exit
-    code (0 success, 1 failure, 2 usage or parameter error, 130 interrupted)."""
+    code (0 success, 1 failure, 2 usage or parameter error, 130 interrupted).
+
+    Every error is one line on stderr, never a traceback: a bad input (a :data:`USAGE_ERRORS`
+    one, wherever raised, or an argparse error) exit code 2; a zmpbench error of a valid run, an
+    error writing the results (a full disk) or an unexpected error exit code 1 (set
+    ``ZMPBENCH_TRACEBACK=1`` to see the traceback of the last)."""
     argv = list(sys.argv[1:] if argv is None else argv)
     plugins = plugin_commands()
     parser = _parser(plugins)
@@ -619,9 +961,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     }
     commands.update({name: partial(cmd.run, args) for name, cmd in plugins.items()})
     try:
+        if getattr(args, "out", None) is not None:
+            check_out(args.out)  # a file or an unwritable place: refused before any work
         return commands[args.command]()
-    except (ValidationError, UnknownNameError, UsageError) as exc:
-        print(f"zmpbench {args.command}: error: {exc}", file=sys.stderr)
+    except USAGE_ERRORS as exc:
+        print(error_line(args.command, exc, args), file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:
         print("zmpbench: interrupted", file=sys.stderr)
@@ -631,5 +975,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         os.dup2(devnull, sys.stdout.fileno())
         return EXIT_FAILURE
     except ZmpBenchError as exc:
-        print(f"zmpbench {args.command}: failed: {exc}", file=sys.stderr)
+        print(one_line(f"zmpbench {args.command}: failed: {exc}"), file=sys.stderr)
+        return EXIT_FAILURE
+    except OSError as exc:  # writing the results: a full disk, a folder removed meanwhile
+        print(one_line(f"zmpbench {args.command}: failed: {exc}"), file=sys.stderr)
+        return EXIT_FAILURE
+    except Exception as exc:  # a bug: one line, the traceback on request
+        if os.environ.get(TRACEBACK_ENV):
+            raise
+        print(one_line(f"zmpbench {args.command}: failed: internal error {type(exc).__name__}: "
+                       f"{exc} (a bug; {TRACEBACK_ENV}=1 shows the traceback)"),
+              file=sys.stderr)  # fmt: skip
         return EXIT_FAILURE

@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 import paper_repro
-from analysis.cli import EXIT_FAILURE, EXIT_OK, Command, choose_names
+from analysis.cli import EXIT_FAILURE, EXIT_OK, Command, choose_names, made_out, one_line, option
 
 
 def figure_modules() -> list[str]:
@@ -39,7 +39,13 @@ def run(args: argparse.Namespace) -> int:
     """Run each chosen ``paper_repro.figN`` in order into ``--out`` (default ``figures/``); a
     failing figure is reported and the others still run (exit code 1)."""
     chosen = choose_names(args.only, figure_modules(), "only")
-    out = args.out or Path("figures")
+    if args.generator is not None:
+        from zmpbench.registry import generator_class
+
+        with option("--generator"):
+            generator_class(args.generator)  # UnknownGeneratorError lists the known ones
+    with made_out(args.out or Path("figures")) as out:
+        pass  # refused here (exit code 2) if it cannot be written
     failed = []
     for name in chosen:
         mod = importlib.import_module(f"paper_repro.{name}")
@@ -54,7 +60,8 @@ def run(args: argparse.Namespace) -> int:
                 mod.main(fig_argv)
         except (Exception, SystemExit) as exc:  # one failing figure must not hide the others
             failed.append(name)
-            print(f"zmpbench: {name} failed: {type(exc).__name__}: {exc}", file=sys.stderr)
+            print(one_line(f"zmpbench figures: {name} failed: {type(exc).__name__}: {exc}"),
+                  file=sys.stderr)  # fmt: skip
     if failed:
         return EXIT_FAILURE
     if not args.quiet:
