@@ -443,6 +443,8 @@ def check_out(path: Path, opt: str = "--out") -> Path:
     existing parent is a folder this user can write; a :class:`ValidationError` otherwise.
     Creates nothing (:func:`made_out` does, just before the first write)."""
     text = str(path)
+    if "\x00" in text:
+        raise ValidationError(opt, text, "a folder path", "it holds a NUL character")
     try:
         if path.exists() or path.is_symlink():
             if not path.is_dir():
