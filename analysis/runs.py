@@ -84,8 +84,8 @@ TRACE_EVERY = 10
 # -- caps of a run (docs/bad-input.md) --------------------------------------------------------------
 # Each bounds the work or the memory of one run; the benchmark's 1,000-step walks and the
 # robustness study fit well inside them. A value outside is a ParameterError naming the cap.
-#: Most forward steps of a walk (``PlanSettings.n_steps``).
-MAX_STEPS = 10_000
+#: Most forward steps of a walk (``PlanSettings.n_steps``); with the closing step, 10,000 swings.
+MAX_STEPS = 9_999
 #: Largest |step length| and step width [m].
 MAX_STEP_LENGTH_M = 1.0
 #: Longest step (DSP + SSP) [s].
@@ -102,8 +102,9 @@ COM_HEIGHT_RANGE_M = (0.01, 10.0)
 #: Fewest and most generator samples of one walk (its duration / dt + 1); four make a jerk.
 MIN_SAMPLES = 4
 MAX_SAMPLES = 2_000_000
-#: Most physics steps of one simulated walk (its simulated time / physics_dt).
-MAX_PHYSICS_STEPS = 20_000_000
+#: Longest simulated time of one walk [s] (settle time included) and most physics steps in it.
+MAX_SIMULATED_TIME_S = 3600.0
+MAX_PHYSICS_STEPS = 4_000_000
 #: Largest seed (the walk settings' ``disturbances.seed`` and the tables' int64 hold it).
 MAX_SEED = 2**63 - 1
 
@@ -540,7 +541,8 @@ def build_plan(spec: RunSpec) -> FootstepPlan:
 def check_size(spec: RunSpec, plan: FootstepPlan) -> None:
     """Refuse a run too small or too large to compute: fewer than :data:`MIN_SAMPLES` or more
     than :data:`MAX_SAMPLES` generator samples, or (sim mode) more than
-    :data:`MAX_PHYSICS_STEPS` physics steps. Raises a :class:`ParameterError` naming the cap."""
+    :data:`MAX_SIMULATED_TIME_S` simulated or :data:`MAX_PHYSICS_STEPS` physics steps. Raises a
+    :class:`ParameterError` naming the cap."""
     dt, duration = spec.plan.dt, plan.duration
     samples = duration / dt + 1
     if samples < MIN_SAMPLES:
@@ -559,6 +561,11 @@ def check_size(spec: RunSpec, plan: FootstepPlan) -> None:
         simulated = timing.settle_time + (
             duration if timing.max_time is None else min(duration, timing.max_time)
         )
+        if simulated > MAX_SIMULATED_TIME_S:
+            raise ParameterError(
+                "simulated time", f"{simulated:.6g} s", f"at most {MAX_SIMULATED_TIME_S:g} s "
+                "(cap MAX_SIMULATED_TIME_S); a shorter walk or timing.max_time",
+            )  # fmt: skip
         steps = simulated / timing.physics_dt
         if steps > MAX_PHYSICS_STEPS:
             raise ParameterError(

@@ -30,7 +30,7 @@ def test_the_benchmark_walks_fit_the_caps():
 @pytest.mark.parametrize(
     ("field", "ok", "bad", "message"),
     [
-        ("n_steps", runs.MAX_STEPS, runs.MAX_STEPS + 1, "[1, 10000] (cap MAX_STEPS)"),
+        ("n_steps", runs.MAX_STEPS, runs.MAX_STEPS + 1, "[1, 9999] (cap MAX_STEPS)"),
         ("step_length", -1.0, 1.01, "[-1, 1] m"),
         ("step_width", 1.0, 0.0, "(0, 1] m"),
         ("step_duration", 60.0, 61.0, "(0, 60] s"),
@@ -58,11 +58,14 @@ def test_too_few_or_too_many_samples_name_the_period_and_the_cap():
 
 
 def test_a_simulated_walk_has_a_physics_step_cap():
-    sim = runs.SimSettings().replace({"timing.physics_dt": 1e-5, "timing.generator_dt": 0.05})
-    spec = RunSpec.make("convolution_sum", plan=PlanSettings(n_steps=200), mode="sim", sim=sim)
-    with pytest.raises(ParameterError, match=r"20,000,000 physics steps \(cap MAX_PHYSICS_STEPS\)"):
+    sim = runs.SimSettings().replace({"timing.physics_dt": 1e-4, "timing.generator_dt": 0.05})
+    spec = RunSpec.make("convolution_sum", plan=PlanSettings(n_steps=300), mode="sim", sim=sim)
+    with pytest.raises(ParameterError, match=r"4,000,000 physics steps \(cap MAX_PHYSICS_STEPS\)"):
         build_plan(spec)
-    assert build_plan(RunSpec.make("convolution_sum", plan=PlanSettings(n_steps=200), sim=sim))
+    assert build_plan(RunSpec.make("convolution_sum", plan=PlanSettings(n_steps=300), sim=sim))
+    spec = RunSpec.make("convolution_sum", plan=PlanSettings(n_steps=3000), mode="sim")
+    with pytest.raises(ParameterError, match=r"at most 3600 s \(cap MAX_SIMULATED_TIME_S\)"):
+        build_plan(spec)
 
 
 def test_seeds_are_capped_where_the_tables_and_the_walk_hold_them():
