@@ -161,6 +161,8 @@ MANY_BAD = [
     (["--scheduler", "ftp://10.0.0.1:8786"], "--scheduler"),
     (["--scheduler", "tcp://10.0.0.1:99999"], "--scheduler"),
     (["--scheduler", "tcp://a b:8786"], "--scheduler"),
+    (["--scheduler", "tcp://10.0.0.1:8786", "--executor", "serial"], "--scheduler"),
+    (["--executor", "dask"], "--scheduler"),  # and no scheduler to send the runs to
     (["--max-runs", "0"], "--max-runs"),
     (["--max-runs", "-1"], "--max-runs"),
     (["--max-runs", "abc"], "--max-runs"),
