@@ -57,7 +57,7 @@ import numpy as np
 from analysis.jsonio import cell, plain
 from analysis.metric_defs import RunInput, evaluate, names
 from analysis.metrics import summary
-from zmpbench.checks import as_float, integer, non_negative
+from zmpbench.checks import MAX_SWINGS, as_float, integer, non_negative
 from zmpbench.errors import (
     CapabilityError,
     ParameterError,
@@ -69,6 +69,8 @@ from zmpbench.lipm import LIPM
 from zmpbench.plan import FootstepPlan
 from zmpbench.reference import PEAK_FACTORS, zmp_reference
 from zmpbench.registry import generator_class, get_generator, list_generators
+from zmpbench.sim.settings import MAX_PHYSICS_STEPS as SIM_MAX_PHYSICS_STEPS
+from zmpbench.sim.settings import MAX_SIMULATED_TIME_S as SIM_MAX_TIME_S
 from zmpbench.sim.settings import WalkSettings
 from zmpbench.terrain import get_terrain, list_terrains
 
@@ -84,8 +86,9 @@ TRACE_EVERY = 10
 # -- caps of a run (docs/bad-input.md) --------------------------------------------------------------
 # Each bounds the work or the memory of one run; the benchmark's 1,000-step walks and the
 # robustness study fit well inside them. A value outside is a ParameterError naming the cap.
-#: Most forward steps of a walk (``PlanSettings.n_steps``); with the closing step, 10,000 swings.
-MAX_STEPS = 9_999
+#: Most forward steps of a walk (``PlanSettings.n_steps``); with the closing step, the core's
+#: 10,000 swings (``zmpbench.checks.MAX_SWINGS``).
+MAX_STEPS = MAX_SWINGS - 1
 #: Largest |step length| and step width [m].
 MAX_STEP_LENGTH_M = 1.0
 #: Longest step (DSP + SSP) [s].
@@ -102,9 +105,10 @@ COM_HEIGHT_RANGE_M = (0.01, 10.0)
 #: Fewest and most generator samples of one walk (its duration / dt + 1); four make a jerk.
 MIN_SAMPLES = 4
 MAX_SAMPLES = 2_000_000
-#: Longest simulated time of one walk [s] (settle time included) and most physics steps in it.
-MAX_SIMULATED_TIME_S = 3600.0
-MAX_PHYSICS_STEPS = 4_000_000
+#: Longest simulated time of one walk [s] (settle time included) and most physics steps in it:
+#: the walk settings' caps (``zmpbench.sim.settings``).
+MAX_SIMULATED_TIME_S = SIM_MAX_TIME_S
+MAX_PHYSICS_STEPS = SIM_MAX_PHYSICS_STEPS
 #: Largest seed (the walk settings' ``disturbances.seed`` and the tables' int64 hold it).
 MAX_SEED = 2**63 - 1
 
