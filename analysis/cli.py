@@ -64,7 +64,7 @@ PLAN_OPTIONS = {
     "--dt": ("dt", "generator sampling period [s] (default 0.05, the paper's)"),
     "--com-height": (
         "com_height",
-        "LIPM height H [m] (default: the HOAP-2 walking CoM height, 0.2363 m)",
+        "LIPM height H [m] (default: the robot's walking CoM height; HOAP-2: 0.2363 m)",
     ),
     "--initial-rest": ("initial_rest", "standing before the walk [s] (default 1)"),
     "--final-rest": ("final_rest", "standing after the walk [s] (default 1)"),

@@ -57,7 +57,7 @@ import scipy.linalg.lapack
 import scipy.signal
 
 from zmpbench.checks import as_float, integer
-from zmpbench.errors import ParameterError, ValidationError
+from zmpbench.errors import ParameterError
 from zmpbench.lipm import LIPM, CartTable
 from zmpbench.reference import ZmpReference
 from zmpbench.registry import (
@@ -66,6 +66,7 @@ from zmpbench.registry import (
     CoMStates,
     GeneratorSession,
     PatternGenerator,
+    check_set_up,
     checked_state,
 )
 
@@ -246,15 +247,7 @@ def _band(M: np.ndarray) -> np.ndarray:
 
 
 def _check_prepared(prepared: Any, reference: ZmpReference, model: LIPM) -> PreviewGains:
-    if not isinstance(prepared, PreviewGains):
-        raise ValidationError("prepared", type(prepared).__name__, "PreviewGains from setup()")
-    if not math.isclose(prepared.dt, reference.dt, rel_tol=1e-12):
-        raise ValidationError("reference.dt", reference.dt, f"the set-up period {prepared.dt:g} s")
-    if (prepared.com_height, prepared.gravity) != (model.com_height, model.gravity):
-        raise ValidationError(
-            "model", model, f"the set-up model (H = {prepared.com_height}, g = {prepared.gravity})"
-        )
-    return prepared
+    return check_set_up(prepared, PreviewGains, reference, model)
 
 
 def _padded(reference: ZmpReference, n_prev: int) -> np.ndarray:

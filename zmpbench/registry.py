@@ -33,6 +33,7 @@ registered that way too, so this module imports none of them) or :func:`register
 from __future__ import annotations
 
 import dataclasses
+import math
 import time
 from abc import ABC, abstractmethod
 from typing import Any, ClassVar
@@ -40,7 +41,13 @@ from typing import Any, ClassVar
 import numpy as np
 
 from zmpbench.checks import boolean
-from zmpbench.errors import CapabilityError, ParameterError, SolverError, UnknownGeneratorError
+from zmpbench.errors import (
+    CapabilityError,
+    ParameterError,
+    SolverError,
+    UnknownGeneratorError,
+    ValidationError,
+)
 from zmpbench.lipm import LIPM
 from zmpbench.plugins import load_entry_points
 from zmpbench.reference import ZmpReference
@@ -267,6 +274,21 @@ def check_finite_states(name: str, states: CoMStates, reference: ZmpReference) -
             raise SolverError(
                 t, f"non-finite {f}: the parameters or the model overflow the computation", name
             )
+
+
+def check_set_up(prepared: Any, kind: type, reference: ZmpReference, model: LIPM) -> Any:
+    """``prepared`` if it is a ``kind`` (with ``dt``, ``com_height`` and ``gravity``) set up by
+    :meth:`PatternGenerator.setup` for this reference's period and this model; else a
+    :class:`~zmpbench.errors.ValidationError` naming what differs."""
+    if not isinstance(prepared, kind):
+        raise ValidationError("prepared", type(prepared).__name__, f"{kind.__name__} from setup()")
+    if not math.isclose(prepared.dt, reference.dt, rel_tol=1e-12):
+        raise ValidationError("reference.dt", reference.dt, f"the set-up period {prepared.dt:g} s")
+    if (prepared.com_height, prepared.gravity) != (model.com_height, model.gravity):
+        raise ValidationError(
+            "model", model, f"the set-up model (H = {prepared.com_height}, g = {prepared.gravity})"
+        )
+    return prepared
 
 
 _registry: dict[str, type[PatternGenerator]] = {}

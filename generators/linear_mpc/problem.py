@@ -17,9 +17,10 @@ import numpy as np
 import scipy.linalg
 
 from zmpbench.checks import as_float, integer
-from zmpbench.errors import ParameterError, ValidationError
+from zmpbench.errors import ParameterError
 from zmpbench.lipm import LIPM, CartTable
 from zmpbench.reference import ZmpReference
+from zmpbench.registry import check_set_up
 
 from .solve import qpsolvers_available
 
@@ -293,16 +294,7 @@ def _weights_error(p: Params, accepted: str, why: str) -> ParameterError:
 
 def check_prepared(prepared: Any, reference: ZmpReference, model: LIPM) -> MPCSetup:
     """``prepared`` if it is the :class:`MPCSetup` of this reference's period and this model."""
-    s = prepared
-    if not isinstance(s, MPCSetup):
-        raise ValidationError("prepared", type(s).__name__, "MPCSetup from setup()")
-    if not math.isclose(s.dt, reference.dt, rel_tol=1e-12):
-        raise ValidationError("reference.dt", reference.dt, f"the set-up period {s.dt:g} s")
-    if (s.com_height, s.gravity) != (model.com_height, model.gravity):
-        raise ValidationError(
-            "model", model, f"the set-up model (H = {s.com_height}, g = {s.gravity})"
-        )
-    return s
+    return check_set_up(prepared, MPCSetup, reference, model)
 
 
 def gradient(s: MPCSetup, X: np.ndarray, u_prev: np.ndarray, r: np.ndarray) -> np.ndarray:
