@@ -157,3 +157,25 @@ def test_the_zmp_and_the_support_polygon_are_drawn_where_the_projection_says(sta
 def test_no_loaded_foot_has_no_support_polygon():
     soles = [np.zeros((4, 3)), np.ones((4, 3))]
     assert support_polygon(soles, (False, False)) is None
+
+
+@pytest.mark.parametrize("terrain", [None, "stairs_up"])
+def test_the_ground_painted_in_image_space_is_the_one_the_renderer_draws(standing, terrain):
+    """The walkway painted from the camera's matrices (backdrop.Ground) against the renderer
+    drawing the textured quad itself: the same pixels but for line edges, the terrain blocks'
+    buried parts hidden as the renderer hides them, both of the ground's colours present."""
+    from zmpbench.sim.backdrop import ground_quad
+
+    terr = get_terrain(terrain, height=0.03, length=0.125) if terrain else get_terrain("flat")
+    with RenderScene(get_robot(), terr) as scene:
+        scene.pose(standing)
+        cam = Camera((0.3, 0.0, 0.2), 1.35, 0.0, -15.0, 32.0, 480, 270)
+        painted = scene.render(cam)
+        ground, scene.ground = scene.ground, None
+        ground_quad(scene.client, terr)
+        drawn = scene.render(cam)
+    differ = np.abs(painted.astype(int) - drawn.astype(int)).max(axis=2) > 0
+    assert differ.mean() < 0.03
+    colours = {tuple(c) for c in drawn.reshape(-1, 3)}
+    assert {ground.rgb, ground.line_rgb} <= colours
+    assert ground.rgb != ground.line_rgb

@@ -26,6 +26,7 @@ from pybullet_utils.bullet_client import BulletClient
 
 from zmpbench.checks import in_range, integer, positive
 from zmpbench.errors import ParameterError
+from zmpbench.sim.backdrop import Ground, ground_of, paint
 
 #: Robot colours (RGBA) by link-name prefix: the near (right) leg bright, the far (left) leg
 #: darker, so the legs read apart in a side view; everything else the first entry.
@@ -47,19 +48,6 @@ LIGHT = {
     "lightSpecularCoeff": 0.05,
     "shadow": 0,
 }
-
-
-#: The depth buffer's value where the renderer drew nothing (float32 just below 1).
-CLEAR_DEPTH = 0.9999999
-#: The sky's colour at the top and at the bottom of the frame (the renderer leaves it white).
-SKY_RGB = ((0.70, 0.80, 0.92), (0.93, 0.95, 0.97))
-
-
-def _sky(height: int) -> np.ndarray:
-    """One colour per image row (height, 3) uint8: the sky's vertical gradient."""
-    top, bottom = (np.asarray(c) for c in SKY_RGB)
-    a = np.linspace(0.0, 1.0, height)[:, None]
-    return np.round(255 * ((1 - a) * top + a * bottom)).astype(np.uint8)
 
 
 @dataclass(frozen=True)
@@ -173,48 +161,11 @@ def capture(t: float, world: Any, threshold_n: float | None = None) -> RobotStat
     )  # fmt: skip
 
 
-#: The ground drawn: a walkway reaching ``GROUND_BEYOND_M`` beyond the terrain's blocks along x
-#: and to each side of the walk (beyond it, the sky: the renderer's cost grows with the pixels
-#: it fills), with a line across it every ``LINE_EVERY_M`` (one step of the paper's walk) to see
-#: the robot move against when the camera follows it. It is one textured quad (two triangles, the
-#: texture repeated along x): a box per line cost the renderer as much again as the rest.
-GROUND_BEYOND_M = (2.0, 0.5)
-LINE_EVERY_M = 0.1
-#: The texture of one ``LINE_EVERY_M``: this many texels, the first ``LINE_TEXELS`` the line's.
-TEXTURE_TEXELS, LINE_TEXELS = 64, 5
-
-
-def _ground(client: Any, terrain: Any) -> None:
-    """The walkway (module constants) at the terrain's ground height, in its ground colour."""
-    import tempfile
-
-    from PIL import Image
-
-    lo, hi = terrain.x_extent if terrain.blocks else (0.0, 0.0)
-    bx, by = GROUND_BEYOND_M
-    x0, x1 = lo - bx, hi + bx
-    z = terrain.ground_height
-    n = LINE_EVERY_M
-    vis = client.createVisualShape(
-        p.GEOM_MESH, vertices=[[x0, -by, z], [x1, -by, z], [x1, by, z], [x0, by, z]],
-        indices=[0, 1, 2, 0, 2, 3], uvs=[[x0 / n, 0], [x1 / n, 0], [x1 / n, 1], [x0 / n, 1]],
-        normals=[[0.0, 0.0, 1.0]] * 4,
-    )  # fmt: skip
-    body = client.createMultiBody(baseMass=0.0, baseVisualShapeIndex=vis)
-    base = np.asarray(terrain.ground_rgba[:3])
-    tex = np.empty((4, TEXTURE_TEXELS, 3), dtype=np.uint8)
-    tex[:] = np.round(255 * base)
-    tex[:, :LINE_TEXELS] = np.round(255 * 0.8 * base)
-    with tempfile.TemporaryDirectory(prefix="zmpbench_ground_") as tmp:
-        path = f"{tmp}/lines.png"
-        Image.fromarray(tex).save(path)
-        texture = client.loadTexture(path)
-    client.changeVisualShape(body, -1, textureUniqueId=texture, rgbaColor=[1.0, 1.0, 1.0, 1.0])
-
-
 class RenderScene:
     """A render-only PyBullet client with ``robot`` (its URDF) on ``terrain`` (None: flat ground
-    at z = 0; the ground plane is drawn as a lined walkway, :func:`_ground`); :meth:`pose` places the robot, :meth:`render` takes a picture."""
+    at z = 0); :meth:`pose` places the robot, :meth:`render` takes a picture. The ground plane
+    is no body of the renderer's scene: :meth:`render` paints it as a lined walkway in image
+    space (:class:`zmpbench.sim.backdrop.Ground`, ~4x cheaper than the renderer's shading)."""
 
     def __init__(self, robot: Any, terrain: Any = None) -> None:
         from zmpbench.terrain import get_terrain
@@ -224,8 +175,9 @@ class RenderScene:
         terrain = get_terrain("flat") if terrain is None else terrain
         if terrain.blocks:
             replace(terrain, ground_height=None).build(c)  # the blocks; the ground is ours
+        self.ground: Ground | None = None
         if terrain.ground_height is not None:
-            _ground(c, terrain)
+            self.ground = ground_of(c, terrain, LIGHT)
         self.body = c.loadURDF(str(robot.urdf_path), flags=p.URDF_USE_INERTIA_FROM_FILE)
         self.joint_index: dict[str, int] = {}
         self.link_index: dict[str, int] = {}
@@ -260,12 +212,9 @@ class RenderScene:
             flags=p.ER_NO_SEGMENTATION_MASK, **LIGHT,
         )  # fmt: skip
         h, w = camera.height, camera.width
-        rgb = np.reshape(np.asarray(img[2], dtype=np.uint8), (h, w, 4))[:, :, :3].copy()
-        empty = np.reshape(np.asarray(img[3]), (h, w)) >= CLEAR_DEPTH  # nothing drawn: the sky
-        if empty.any():
-            rows = np.nonzero(empty)[0]
-            rgb[empty] = _sky(h)[rows]
-        return rgb
+        rgba = np.array(np.reshape(img[2], (h, w, 4)), dtype=np.uint8)  # a copy of our own
+        paint(rgba, np.reshape(np.asarray(img[3]), (h, w)), camera, self.ground)
+        return rgba[:, :, :3].copy()
 
     def robot_box_corners(self) -> np.ndarray:
         """The corners (n, 3) of every robot link's world bounding box, as posed."""
