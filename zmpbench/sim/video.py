@@ -345,7 +345,7 @@ class VideoRecorder:
         if first is None:
             kw: dict[str, Any] = {
                 "codec": "libx264", "quality": None, "pix_fmt_out": "yuv420p",
-                "output_params": ["-preset", "veryfast", "-crf", "20"], "macro_block_size": 16,
+                "output_params": ["-preset", "ultrafast", "-crf", "20"], "macro_block_size": 16,
             }  # fmt: skip
         else:
             self._tmp = tempfile.mkdtemp(prefix="zmpbench_gif_")
