@@ -4,9 +4,12 @@ Run ``python benchmarks/video.py [--repeat N] [--frames N] [--out benchmarks/res
 ``video.md``. Two parts (issue 15):
 
 * per frame, over ``--frames`` captured states of the paper walk: PyBullet's CPU renderer
-  (``ER_TINY_RENDERER``) at 1280 x 720 and at the default internal 640 x 360, and the whole
-  frame a worker makes (:func:`zmpbench.sim.video.draw_frame`: render at 640 x 360, scale up to
-  1280 x 720, draw the ZMP, support polygon and text), wall and CPU time, medians;
+  (``ER_TINY_RENDERER``) at 1280 x 720 and at the default internal 640 x 360 (the ground painted
+  in image space, :mod:`zmpbench.sim.backdrop`, and for comparison drawn by the renderer as a
+  textured quad), and the whole frame a worker makes (:func:`zmpbench.sim.video.draw_frame`:
+  render at 640 x 360, scale up to 1280 x 720, draw the ZMP, support polygon and text), wall and
+  CPU time, medians; and ffmpeg's CPU time per frame encoding those frames with x264's presets
+  ``ultrafast`` (the one used) and ``veryfast``;
 * the fig9 walk (paper walk, ``convolution_sum``, open loop) with and without
   ``video=<tmp>.mp4`` (1280 x 720, 30 fps, the default workers), medians of ``--repeat`` runs;
   the target is a ratio <= 2.
@@ -31,8 +34,10 @@ from pathlib import Path
 
 from zmpbench.robots import get_robot
 from zmpbench.sim import paper_plan, simulate_walk
+from zmpbench.sim.backdrop import ground_quad
 from zmpbench.sim.render import Camera, RenderScene, capture
 from zmpbench.sim.video import FrameJob, VideoSpec, draw_frame
+from zmpbench.terrain import get_terrain
 
 
 def load() -> float:
@@ -60,24 +65,34 @@ def capture_states(n: int) -> list:
     return states
 
 
-def per_frame(states: list) -> dict[str, tuple[float, float]]:
-    """Median (wall, CPU) [ms] per frame of each way of drawing one."""
-    out = {}
-    with RenderScene(get_robot()) as scene:
+def per_frame(states: list) -> tuple[dict[str, tuple[float, float]], list]:
+    """Median (wall, CPU) [ms] per frame of each way of drawing one, and the whole frames."""
+    out, frames = {}, []
 
-        def cam(st, w, h):
-            x, y, z = st.base_position
-            return Camera((x, y, z - 0.04), 1.35, 0.0, -15.0, 32.0, w, h)
+    def cam(st, w, h):
+        x, y, z = st.base_position
+        return Camera((x, y, z - 0.04), 1.35, 0.0, -15.0, 32.0, w, h)
+
+    with RenderScene(get_robot()) as scene, RenderScene(get_robot()) as quad:
+        quad.ground = None  # the renderer draws the ground: the textured quad
+        ground_quad(quad.client, get_terrain("flat"))
+
+        def whole(st):
+            job = FrameJob(st, cam(st, 1280, 720), ("generator", f"t = {st.time:6.2f} s", "step"))
+            frames.append(draw_frame(scene, job, 0.5))
 
         cases = {
             "render 1280 x 720": lambda st: (scene.pose(st), scene.render(cam(st, 1280, 720))),
             "render 640 x 360": lambda st: (scene.pose(st), scene.render(cam(st, 640, 360))),
-            "whole frame (640 x 360 -> 1280 x 720, overlays)": lambda st: draw_frame(
-                scene, FrameJob(st, cam(st, 1280, 720), ("generator", "t", "step")), 0.5
+            "render 640 x 360, the ground drawn by the renderer (before)": lambda st: (
+                quad.pose(st),
+                quad.render(cam(st, 640, 360)),
             ),
+            "whole frame (640 x 360 -> 1280 x 720, overlays)": whole,
         }
         for name, fn in cases.items():
             fn(states[0])  # warm-up
+            frames.clear()
             walls, cpus = [], []
             for st in states:
                 t0, c0 = time.perf_counter(), time.process_time()
@@ -85,6 +100,26 @@ def per_frame(states: list) -> dict[str, tuple[float, float]]:
                 walls.append(time.perf_counter() - t0)
                 cpus.append(time.process_time() - c0)
             out[name] = (statistics.median(walls) * 1e3, statistics.median(cpus) * 1e3)
+    return out, frames
+
+
+def encoding(frames: list) -> dict[str, float]:
+    """ffmpeg's CPU time [ms] per 1280 x 720 frame for x264 presets (the frames twice over)."""
+    import imageio_ffmpeg
+
+    out = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for preset in ("ultrafast", "veryfast"):
+            k0 = children_cpu()
+            w = imageio_ffmpeg.write_frames(
+                f"{tmp}/{preset}.mp4", (1280, 720), fps=30.0, codec="libx264", quality=None,
+                pix_fmt_out="yuv420p", output_params=["-preset", preset, "-crf", "20"],
+            )  # fmt: skip
+            w.send(None)
+            for f in frames + frames:
+                w.send(f)
+            w.close()
+            out[preset] = (children_cpu() - k0) / (2 * len(frames)) * 1e3
     return out
 
 
@@ -123,7 +158,8 @@ def main(argv: list[str] | None = None) -> str:
     ap.add_argument("--out", type=Path, default=Path(__file__).with_name("results"))
     args = ap.parse_args(argv)
     l0 = load()
-    frames = per_frame(capture_states(args.frames))
+    frames, pictures = per_frame(capture_states(args.frames))
+    enc = encoding(pictures)
     l1 = load()
     w = walks(args.repeat)
     ratio = w["video"] / w["plain"]
@@ -141,6 +177,11 @@ def main(argv: list[str] | None = None) -> str:
         "| drawing | wall [ms] | CPU [ms] |",
         "| --- | --- | --- |",
         *[f"| {k} | {a:.1f} | {b:.1f} |" for k, (a, b) in frames.items()],
+        *[
+            f"| ffmpeg encoding it, x264 preset {k}{' (used)' if k == 'ultrafast' else ''} | | "
+            f"{v:.1f} |"
+            for k, v in enc.items()
+        ],
         "",
         f"## The fig9 walk with and without video (median of {args.repeat}; load "
         f"{w['load_min']:.1f} to {w['load_max']:.1f})",

@@ -7,13 +7,16 @@ state (:func:`zmpbench.sim.render.capture`: one ``World.read``, which changes no
 numbers are those of a walk without video) and hands it to worker processes, each with its own
 render-only scene (:class:`~zmpbench.sim.render.RenderScene`), so rendering runs beside the
 physics on the other cores. A worker renders at ``render_scale`` of the output size with
-PyBullet's CPU renderer (its cost grows with the pixels: ~37 ms of CPU at 640 x 360, ~160 ms
-at 1280 x 720, ``benchmarks/results/video.md``), scales the picture up to the output size and draws on it, at full resolution, from
-the camera's own projection (:meth:`~zmpbench.sim.render.Camera.project`): the measured ZMP, the
-support polygon (the convex hull of the loaded soles), the time, the steps landed and the
-generator's name. Frames are encoded in order by ffmpeg through imageio-ffmpeg (its own ffmpeg
-binary): H.264 for ``.mp4``; for ``.gif`` one palette of 255 colours taken from the first frame and
-the terrain's colours (:func:`gif_palette`), not dithered.
+PyBullet's CPU renderer (the robot and the terrain's blocks; the sky and the ground plane are
+painted in image space, :mod:`zmpbench.sim.backdrop`: the renderer's cost grows with the pixels
+it shades, ``benchmarks/results/video.md``), scales the picture up to the output size and draws
+on it, at full resolution, from the camera's own projection
+(:meth:`~zmpbench.sim.render.Camera.project`): the measured ZMP, the support polygon (the convex
+hull of the loaded soles), the time, the steps landed and the generator's name. Frames are
+encoded in order by ffmpeg through imageio-ffmpeg (its own ffmpeg binary): H.264 for ``.mp4``
+(x264's preset ``ultrafast``: ~10 ms of CPU per 1280 x 720 frame against ~26 ms for
+``veryfast``, for a file ~3x larger); for ``.gif`` one palette of 255 colours taken from the
+first frame and the terrain's colours (:func:`gif_palette`), not dithered.
 
 The camera follows the robot from its right: aimed at the pelvis, low-pass filtered (time
 constant :data:`FOLLOW_TIME_CONSTANT_S`) so the pelvis' sway does not shake the picture.
