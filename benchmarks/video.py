@@ -1,6 +1,7 @@
 """Benchmark of a walk's video: the cost of a frame, and the walk's wall time with and without.
 
-Run ``python benchmarks/video.py [--repeat N] [--frames N] [--out benchmarks/results]``; writes
+Run ``python benchmarks/video.py [--repeat N] [--frames N] [--out benchmarks/results]`` (from a git
+worktree, with ``PYTHONPATH=.``: the script's folder, not the cwd, comes first on sys.path); writes
 ``video.md``. Two parts (issue 15):
 
 * per frame, over ``--frames`` captured states of the paper walk: PyBullet's CPU renderer
