@@ -1,7 +1,7 @@
 """The ``zmpbench`` command: list generators, run one, compare many, sweep a grid, and the
 subcommands other packages add (``zmpbench figures``, from :mod:`paper_repro.commands`).
 
-``zmpbench generators | run | compare | sweep | figures`` (``python -m analysis`` is the same);
+``zmpbench generators | run | compare | sweep | ladder | figures`` (``python -m analysis`` is the same);
 ``zmpbench <command> --help`` documents each, ``docs/cli.md`` gives examples.
 
 **Plug-in subcommands.** A package above ``analysis`` adds a subcommand through the entry-point
@@ -66,12 +66,13 @@ from analysis.cli_inputs import (  # noqa: F401  (re-exported)
     made_out,
 )
 from analysis.cli_parser import _Parser, _parser  # noqa: F401  (re-exported)
+from analysis.ladder_cli import cmd_ladder
 from zmpbench.errors import ZmpBenchError
 
 #: Entry-point group of the subcommands other packages add (module docstring).
 COMMANDS_GROUP = "zmpbench.commands"
 #: The subcommands of this module; a plug-in cannot replace them.
-BUILTIN_COMMANDS = ("generators", "run", "compare", "sweep")
+BUILTIN_COMMANDS = ("generators", "run", "compare", "sweep", "ladder")
 #: Set to 1 to see the traceback of an unexpected error (a bug) instead of its one line.
 TRACEBACK_ENV = "ZMPBENCH_TRACEBACK"
 
@@ -421,6 +422,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "run": partial(cmd_run, args, argv),
         "compare": partial(cmd_compare, args, argv),
         "sweep": partial(cmd_sweep, args, argv),
+        "ladder": partial(cmd_ladder, args, argv),
     }
     commands.update({name: partial(cmd.run, args) for name, cmd in plugins.items()})
     try:

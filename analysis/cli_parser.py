@@ -174,6 +174,9 @@ def _parser(plugins: dict[str, Command] | None = None) -> argparse.ArgumentParse
     s.add_argument("--shape", default=None, help="ZMP transfer shape (default linear; or a "
                    "grid axis shape=linear,switch)")  # fmt: skip
 
+    from analysis.ladder_cli import add_arguments as add_ladder
+
+    add_ladder(sub, [common, execs])
     for name, cmd in (plugins or {}).items():
         cmd.add_arguments(
             sub.add_parser(name, parents=[common], help=cmd.help, description=cmd.description)
