@@ -53,6 +53,13 @@ def test_dict_round_trip_and_flat_equals_dotted():
         ("disturbances.sensor_bias_per_pad_n", "x"), ("disturbances.sensor_bias_per_pad_n", (200.0,)),
         ("disturbances.servo_latency_ticks", -1), ("disturbances.servo_latency_ticks", 1.5),
         ("disturbances.servo_latency_ticks", 1001), ("servo.lock_upper_body", "yes"),
+        ("disturbances.terrain_step_m", 0.11), ("disturbances.terrain_step_m", "x"),
+        ("disturbances.terrain_slope_deg", -15.5), ("disturbances.terrain_slope_deg", float("inf")),
+        ("disturbances.terrain_error_x_m", float("nan")), ("disturbances.terrain_error_x_m", 101.0),
+        ("disturbances.payload_kg", -0.1), ("disturbances.payload_kg", 10.5),
+        ("disturbances.payload_offset_m", (0.6, 0.0, 0.0)), ("disturbances.payload_offset_m", (0.0, 0.0)),
+        ("disturbances.payload_offset_m", "x"), ("disturbances.payload_link", ""),
+        ("disturbances.payload_link", 3),
     ],
 )  # fmt: skip
 def test_a_bad_value_names_its_setting_and_value(path, value):

@@ -1,5 +1,6 @@
 """The disturbance part of the walk settings (:class:`DisturbanceSettings`, with :class:`Push`):
-pushes, impulses by gait phase, sensor noise and bias, servo latency, a CoM model error. Import
+pushes, impulses by gait phase, sensor noise and bias, servo latency, a CoM model error, terrain
+the planner does not know (a step-height and a slope error), a payload on the torso. Import
 them from :mod:`zmpbench.sim.settings`."""
 
 from __future__ import annotations
@@ -57,6 +58,19 @@ class DisturbanceSettings:
         com_model_error_m: model mismatch: the controller's CoM in the pelvis frame is off by
             this vector (x, y, z) [m], each within +-0.05 m, so it places the pelvis for a CoM
             that is not there (the simulated CoM ends up ``-R_pelvis error`` from the command).
+        terrain_step_m: step-height error: the simulated surface beyond ``terrain_error_x_m``
+            is this much higher than planned [m], in [-0.1, 0.1]
+            (:mod:`zmpbench.terrain.mismatch`).
+        terrain_slope_deg: slope error: the simulated surface beyond ``terrain_error_x_m`` is
+            tilted this much more than planned, rising along +x [deg], in [-15, 15].
+        terrain_error_x_m: where the terrain errors start (world x) [m], within +-100 m; the
+            planner and the controller keep the planned terrain.
+        payload_kg: a point mass on the simulated body only [kg], in [0, 10]
+            (:mod:`zmpbench.sim.payload`); the controller's model does not have it.
+        payload_offset_m: where, in the frame of ``payload_link`` (x, y, z) [m], each within
+            +-0.5 m.
+        payload_link: the link carrying it (default ``"TORSO"``, HOAP-2's torso above the waist
+            joint), a link of the robot's URDF (checked at the walk).
         seed: seeds the noise (the only random element), an integer >= 0.
     """
 
@@ -67,6 +81,12 @@ class DisturbanceSettings:
     sensor_bias_per_pad_n: tuple[float, ...] = ()
     servo_latency_ticks: int = 0
     com_model_error_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    terrain_step_m: float = 0.0
+    terrain_slope_deg: float = 0.0
+    terrain_error_x_m: float = 0.3
+    payload_kg: float = 0.0
+    payload_offset_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    payload_link: str = "TORSO"
     seed: int = 0
 
     def __post_init__(self) -> None:
@@ -107,6 +127,23 @@ class DisturbanceSettings:
                 "components within +-0.05 m",
             )
         object.__setattr__(self, "com_model_error_m", tuple(err))
+        for name, low, high in (
+            ("terrain_step_m", -0.1, 0.1),
+            ("terrain_slope_deg", -15.0, 15.0),
+            ("terrain_error_x_m", -100.0, 100.0),
+            ("payload_kg", 0.0, 10.0),
+        ):
+            path = f"disturbances.{name}"
+            object.__setattr__(self, name, in_range(path, getattr(self, name), low, high))
+        off = finite_vector("disturbances.payload_offset_m", self.payload_offset_m, 3,
+                            ParameterError)  # fmt: skip
+        if max(abs(e) for e in off) > 0.5:
+            raise ParameterError(
+                "disturbances.payload_offset_m", self.payload_offset_m, "components within +-0.5 m"
+            )
+        object.__setattr__(self, "payload_offset_m", tuple(off))
+        if not isinstance(self.payload_link, str) or not self.payload_link.strip():
+            raise ParameterError("disturbances.payload_link", self.payload_link, "a link name")
         integer("disturbances.seed", self.seed, 0, 2**63 - 1, ParameterError)
 
     def pad_bias(self, n_pads: int):

@@ -42,6 +42,7 @@ from zmpbench.sim.controller import WalkingController
 from zmpbench.sim.engines import make_world
 from zmpbench.sim.estimation import make_estimator
 from zmpbench.sim.loop import run_loop
+from zmpbench.sim.payload import simulated_robot
 from zmpbench.sim.settings import (
     DEFAULT_SERVO_BANDWIDTH,
     FallCriteria,
@@ -50,6 +51,7 @@ from zmpbench.sim.settings import (
     with_options,
 )
 from zmpbench.sim.stabilizer import get_stabilizer
+from zmpbench.terrain.mismatch import mismatched_terrain
 from zmpbench.trajectory import Trajectory
 
 FEET = ("left", "right")
@@ -237,6 +239,10 @@ def simulate_walk(
     end = ctrl.end_time if tm.max_time is None else min(ctrl.end_time, tm.max_time)
     n = int(math.floor(end / dt + 1e-9))
     fine = zmp_reference(ctrl.plan, dt, ctrl.reference.shape)
+    dist = settings.disturbances
+    world_terrain = mismatched_terrain(
+        terrain, dist.terrain_step_m, dist.terrain_slope_deg, dist.terrain_error_x_m
+    )  # the terrain the planner does not know; the controller keeps ``terrain``
     t_sim0 = time.perf_counter()
     with ExitStack() as stack:
         recorder = None
@@ -246,12 +252,13 @@ def simulate_walk(
             title = getattr(terrain, "name", None) or "flat"
             recorder = stack.enter_context(
                 VideoRecorder(
-                    with_title(spec, title), robot, terrain, ctrl.plan, generator_name, end
+                    with_title(spec, title), robot, world_terrain, ctrl.plan, generator_name, end
                 )  # fmt: skip
             )
             on_step = recorder.chain(on_step)
+        heavy = stack.enter_context(simulated_robot(robot, dist))
         world = stack.enter_context(
-            make_world(settings, robot, terrain, gui, pose=ctrl.initial_pose)
+            make_world(settings, heavy, world_terrain, gui, pose=ctrl.initial_pose)
         )
         z0_ground = float(np.mean([f.position[2] for f in ctrl.plan.footsteps[:2]]))
         world.reset_pose(
@@ -264,7 +271,7 @@ def simulate_walk(
             settings.feedback.velocity_filter,
         )  # fmt: skip
         rec = run_loop(
-            ctrl, world, settings, n, estimator, stabilizer, rng, terrain=terrain,
+            ctrl, world, settings, n, estimator, stabilizer, rng, terrain=world_terrain,
             on_step=on_step, ground_height=z0_ground,
             pushes=settings.disturbances.pushes + impulses,
         )  # fmt: skip
