@@ -31,6 +31,7 @@ files; they map to exactly one dotted path each.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -256,11 +257,17 @@ FLAT_NAMES: dict[str, str] = {
 }
 
 
+@functools.cache
+def _known_paths() -> frozenset[str]:
+    """:meth:`WalkSettings.paths` as a set, made once (every ``get`` resolves its path)."""
+    return frozenset(WalkSettings.paths())
+
+
 def _resolve(key: str) -> str:
     if not isinstance(key, str):
         raise ParameterError("setting", key, "a dotted setting name")
     path = FLAT_NAMES.get(key, key)
-    if path not in WalkSettings.paths() and path not in _PARTS:
+    if path not in _known_paths() and path not in _PARTS:
         raise ParameterError(
             "setting", key, f"one of {list(WalkSettings.paths())} (or a flat name of FLAT_NAMES)"
         )
