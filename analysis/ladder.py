@@ -163,7 +163,7 @@ class LadderConfig:
             raise ParameterError("terrains", self.terrains, "at least one terrain")
         for t in self.terrains:
             check_terrain(t)
-        for axis in self.axes:
+        for axis in AXES:  # both checked, also the one not climbed
             ladder_rungs(axis, self.durations, self.lengths)
         f = as_float("ds_fraction", self.ds_fraction, ParameterError)
         if not 0.0 < f <= 0.5:

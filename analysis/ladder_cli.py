@@ -118,6 +118,12 @@ def config_from_args(args: argparse.Namespace) -> ladder.LadderConfig:
         raise
 
 
+def _max_runs(args: argparse.Namespace) -> int:
+    from analysis.sweep_grid import MAX_RUNS, check_max_runs
+
+    return MAX_RUNS if args.max_runs is None else check_max_runs(args.max_runs, "--max-runs")
+
+
 def cmd_ladder(args: argparse.Namespace, argv: Sequence[str]) -> int:
     """Climb, write the tables and the report, print the fastest-walk tables."""
     from analysis.cli_inputs import made_out
@@ -126,6 +132,14 @@ def cmd_ladder(args: argparse.Namespace, argv: Sequence[str]) -> int:
     from analysis.sweep_executors import check_scheduler, check_workers, make_executor
 
     config = config_from_args(args)
+    limit = _max_runs(args)
+    rungs = max(len(config.durations) if "duration" in config.axes else 0,
+                len(config.lengths) if "length" in config.axes else 0)  # fmt: skip
+    if len(config.chains()) * rungs > limit:
+        raise ladder.ParameterError(
+            "--max-runs", limit, f"at least {len(config.chains()) * rungs} runs: "
+            f"{len(config.chains())} chains x {rungs} rungs (or fewer generators, modes, rungs)",
+        )  # fmt: skip
     if args.workers is not None:
         check_workers(args.workers)
     if args.scheduler is not None:

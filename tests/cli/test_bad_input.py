@@ -29,6 +29,8 @@ SWEEP = ["sweep", "-g", "convolution_sum", "--grid", "max_jerk=20", "--executor"
          "--steps", "1", *QUICK]  # fmt: skip
 SWEEP_NO_GRID = SWEEP[:3] + SWEEP[5:]
 FIGURES = ["figures", "--only", "fig2"]
+LADDER = ["ladder", "-g", "smoothed_reference", "--modes", "open_loop", "--axes", "duration",
+          "--durations", "1.0", "--steps", "2", "--executor", "serial", "--quiet"]  # fmt: skip
 BASES = {"run": RUN, "compare": COMPARE, "sweep": SWEEP}
 
 #: Per walk option: values of each class that apply (wrong type, NaN/inf, out of range, huge,
@@ -227,6 +229,38 @@ OTHER_BAD = [
     (FIGURES + ["--out", ""], "--out"),
     (FIGURES + ["--out", "{plainfile}/x"], "--out"),
 ]
+LADDER_BAD = [
+    (["-g", "nope"], "--generators"),
+    (["--generators", ""], "--generators"),
+    (["--variant", "linear_mpc"], "--variant"),
+    (["--variant", "linear_mpc:horizon=abc"], "--variant"),
+    (["--variant", "nope:x=1"], "--variant"),
+    (["-t", "nope"], "--terrains"),
+    (["--terrains", ""], "--terrains"),
+    (["--modes", "fast"], "--modes"),
+    (["--modes", ""], "--modes"),
+    (["--axes", "width"], "--axes"),
+    (["--durations", "1.0,1.2"], "--durations"),
+    (["--durations", "abc"], "--durations"),
+    (["--durations", "nan"], "--durations"),
+    (["--lengths", "0.1,0.1"], "--lengths"),
+    (["--lengths", "2"], "--lengths"),
+    (["--ds-fraction", "0.9"], "--ds-fraction"),
+    (["--ds-fraction", "abc"], "--ds-fraction"),
+    (["--steps", "1"], "--steps"),
+    (["--steps", "1.5"], "--steps"),
+    (["--set", "engine=webots"], "--set"),
+    (["--set", "nope=1"], "--set"),
+    (["--set", "x"], "--set"),
+    (["--workers", "0"], "--workers"),
+    (["--executor", "nope"], "--executor"),
+    (["--scheduler", "nope"], "--scheduler"),
+    (["--max-runs", "0"], "--max-runs"),
+    (["--durations", "1.0,0.5", "--max-runs", "1"], "--max-runs"),
+    (["--no-plots=1"], "--no-plots"),
+    (["--quiet=1"], "--quiet"),
+    (["--out", "{plainfile}"], "--out"),
+]
 
 
 def _cases() -> list[tuple[list[str], str]]:
@@ -242,6 +276,7 @@ def _cases() -> list[tuple[list[str], str]]:
     cases += [(COMPARE + extra, opt) for extra, opt in COMPARE_BAD]
     cases += [(SWEEP + extra, opt) for extra, opt in SWEEP_BAD]
     cases += OTHER_BAD
+    cases += [(LADDER + extra, opt) for extra, opt in LADDER_BAD]
     return cases
 
 
@@ -345,7 +380,7 @@ def assert_refused(argv: list[str], opt: str, root: Path, capsys, also: Path | N
 def test_a_bad_input_is_one_line_and_exit_code_2(argv, opt, place, capsys):
     root, files = place
     argv = [a.format(**files) for a in argv]
-    if "--out" not in argv and argv and argv[0] in ("run", "compare", "sweep", "figures"):
+    if "--out" not in argv and argv and argv[0] in ("run", "compare", "sweep", "figures", "ladder"):
         argv += ["--out", files["out"]]
     assert_refused(argv, opt, root, capsys, also=Path(files["_in"]))
 
