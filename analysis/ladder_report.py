@@ -80,10 +80,13 @@ def rung_table(rows: Sequence[Mapping[str, Any]], terrain: str, axis: str, mode:
         })  # fmt: skip
         line[r["ladder.label"]] = MARKS[r["ladder.outcome"]]
     out = []
+    has_baseline = any(r["ladder.label"] == BASELINE for r in rows)
     for k in sorted(by_rung):
         line = by_rung[k]
         flag = flags.get((terrain, axis, mode, k))
         line["discriminates"] = "yes" if flag is None else f"no ({flag})"
+        if not has_baseline:
+            line["discriminates"] = "n/a (no baseline)" if flag is None else f"no ({flag})"
         out.append(line)
     return to_markdown(out, ["rung", "step", "speed [m/s]", *labels, "discriminates"])
 

@@ -104,6 +104,8 @@ def test_rungs_the_baseline_walks_are_flagged_as_not_discriminating(climbed):
     assert ("flat", "duration", "replan", 3) not in flags
     report = ladder_markdown(rows)
     assert "no (baseline walks)" in report and "<= baseline" in report
+    alone = ladder_markdown([r for r in rows if r["ladder.label"] != "smoothed_reference"])
+    assert "n/a (no baseline)" in alone and "baseline walks" not in alone
 
 
 def test_a_ladder_resumes_from_its_journal(climbed):
