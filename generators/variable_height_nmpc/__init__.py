@@ -4,9 +4,15 @@ Every MPC period ``T`` the CoM jerks of the next ``N`` periods in x, y and z are
 of one NLP (:mod:`.nlp`). Each axis is the cart-table triple integrator; the ZMP is the exact
 point-mass ZMP per horizontal axis, ``p = c - (c_z - z_s) c'' / (c_z'' + g)`` with ``z_s`` the
 support height under the ZMP (:attr:`~zmpbench.reference.ZmpReference.support_heights`),
-kept in the support polygon; the CoM height follows ``H`` above the support (``height_weight``)
+kept in the support polygon; the CoM height follows ``H`` above a level of the stance feet
+(``height_weight``; the walking controller's rule: the lower foot plus ``rise_fraction`` of the
+feet's height difference in double support, blended over single support with a
+``swing_up_lift`` / ``swing_down_lift`` on swings up / down, :func:`.session.height_levels`)
 within ``[H - height_below, H + height_above]`` over the higher / lower stance foot (both legs
-must reach); cost: jerk, exact-ZMP tracking and height tracking. Receding horizon as
+must reach; the default band is HOAP-2's, derived from its leg IK by
+:func:`zmpbench.robots.height.com_height_band`: 24.1 mm above H where the support knee has opened
+to 40 deg, 41.6 mm below where its ankle pitch is 5 deg inside its range); cost: jerk,
+exact-ZMP tracking and height tracking. Receding horizon as
 ``linear_mpc`` (the first jerks applied over one period, the ZMP also constrained at the fine
 samples of that period).
 

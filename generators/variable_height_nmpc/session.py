@@ -40,6 +40,39 @@ def stance_heights(reference: ZmpReference) -> tuple[np.ndarray, np.ndarray]:
     return np.minimum(z[a], z[b]), np.maximum(z[a], z[b])
 
 
+def height_levels(
+    reference: ZmpReference, rise_fraction: float, up_lift: float, down_lift: float
+) -> np.ndarray:
+    """Per sample, the level [m] the reference CoM height is ``H`` above (:attr:`Params.
+    rise_fraction`, :attr:`Params.swing_up_lift`, :attr:`Params.swing_down_lift`): in double
+    support ``j`` the lower foot's height plus ``rise_fraction`` of the two feet's height
+    difference; over single support ``j`` the quintic ``10u^3 - 15u^4 + 6u^5`` from level ``j``
+    to level ``j + 1``, plus ``up_lift * sin^2(pi u)`` if the swing lands higher than it lifts
+    off (``down_lift`` the same if it lands lower). The walking
+    controller's own rule for the constant-height generators (``com_height_schedule``); zeros
+    for a reference made from samples."""
+    n = len(reference)
+    plan = reference.plan
+    if plan is None:
+        return np.zeros(n)
+    z = np.array([f.position[2] for f in plan.footsteps])
+    levels = np.minimum(z[:-1], z[1:]) + rise_fraction * np.abs(z[1:] - z[:-1])
+    b = plan.phase_times()
+    t = np.asarray(reference.times, dtype=float)
+    out = np.full(n, levels[0])
+    for j in range(plan.n_swings):
+        t0, t1 = float(b[2 * j + 2]), float(b[2 * j + 3])
+        u = np.clip((t - t0) / (t1 - t0), 0.0, 1.0)
+        after = t >= t0
+        q = u**3 * (10.0 - 15.0 * u + 6.0 * u**2)
+        out[after] = levels[j] + (levels[j + 1] - levels[j]) * q[after]
+        extra = up_lift if z[j + 2] > z[j] + 1e-9 else down_lift if z[j + 2] < z[j] - 1e-9 else 0.0
+        if extra > 0.0:
+            during = after & (t <= t1)
+            out[during] += extra * np.sin(np.pi * u[during]) ** 2
+    return out
+
+
 class NMPCSession(GeneratorSession):
     """The receding horizon over one reference (module docstring).
 
@@ -58,6 +91,9 @@ class NMPCSession(GeneratorSession):
         self.Ap, self.Bs = fine_prediction(setup.fine, m)
         self.zref = np.asarray(reference.zmp, dtype=float)
         self.ground = np.asarray(reference.support_heights, dtype=float)
+        self.height_ref = self.H + height_levels(
+            reference, params.rise_fraction, params.swing_up_lift, params.swing_down_lift
+        )
         low, high = stance_heights(reference)
         self.z_lo = high + self.H - params.height_below
         self.z_hi = low + self.H + params.height_above
@@ -94,7 +130,7 @@ class NMPCSession(GeneratorSession):
         return parameter_vector(
             X,
             self.zref[coarse],
-            self.ground[coarse] + self.H,
+            self.height_ref[coarse],
             self.ground[samples],
             self.polyA[idx],
             self.polyb[idx],

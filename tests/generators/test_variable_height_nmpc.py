@@ -12,6 +12,7 @@ from hypothesis import given
 
 from generators.linear_mpc import LinearMPC
 from generators.variable_height_nmpc import VariableHeightNMPC, exact_zmp, nlp, stance_heights
+from generators.variable_height_nmpc.session import height_levels
 from tests.badinput import SETTINGS, bad_number
 from zmpbench import LIPM, CoMState, FootstepPlan, ParameterError, polygon_margin, zmp_reference
 from zmpbench.errors import SolverError
@@ -90,12 +91,16 @@ def test_exact_zmp_stays_in_the_polygons_on_stairs_and_slopes(terrain_walk):
 
 def test_height_follows_the_terrain_within_its_bounds(terrain_walk):
     """The CoM height ends H above the final stance (1 mm) after rising with the terrain, and
-    stays within [H - 30 mm, H + 10 mm] over the higher / lower stance foot at the MPC samples
+    stays within the default band (the HOAP-2's, [H - 41.6 mm, H + 24.1 mm]) over the higher /
+    lower stance foot at the MPC samples
     (1e-7 m; the bounds are constrained there), and within 2 mm of them between (measured
     1.5 mm on the slope transition, where the lower foot changes mid-period)."""
     ref, tr = terrain_walk
     low, high = stance_heights(ref)
-    over = np.maximum(tr.com_height - (low + H + 0.01), (high + H - 0.03) - tr.com_height)
+    p = VariableHeightNMPC.Params()
+    over = np.maximum(
+        tr.com_height - (low + H + p.height_above), (high + H - p.height_below) - tr.com_height
+    )
     mpc = np.arange(len(ref)) % 2 == 0  # T = 0.1 s over dt = 0.05 s
     assert over[mpc].max() < 1e-7
     assert over.max() < 2e-3
@@ -103,8 +108,38 @@ def test_height_follows_the_terrain_within_its_bounds(terrain_walk):
     assert ref.support_heights[-1] > 0.05  # the terrain did rise
 
 
+def test_default_band_is_the_hoap2_band_from_its_leg_ik():
+    """The default height band is HOAP-2's com_height_band (the knee at 40 deg above, the ankle
+    pitch 5 deg inside its range below) rounded down to 0.1 mm: within 0.1 mm, never wider."""
+    from zmpbench.robots import get_robot
+    from zmpbench.robots.height import com_height_band
+
+    band = com_height_band(get_robot("hoap2"))
+    p = VariableHeightNMPC.Params()
+    assert band.below - 1e-4 < p.height_below <= band.below
+    assert band.above - 1e-4 < p.height_above <= band.above
+
+
+@pytest.mark.parametrize("name", ["stairs_up", "stairs_down", "slope_transition"])
+def test_reference_height_is_the_controllers_schedule(name):
+    """The reference height's levels (rise fraction in double support, quintic blend and the
+    swing-up / swing-down lifts over single support) are the walking controller's
+    com_height_schedule for the same numbers, to 1e-12 m."""
+    from zmpbench.sim.controller import com_height_schedule
+
+    ref = _terrain_reference(name)
+    p = VariableHeightNMPC.Params()
+    got = height_levels(ref, p.rise_fraction, p.swing_up_lift, p.swing_down_lift)
+    want = com_height_schedule(
+        ref.plan, ref.times, p.rise_fraction, 1.0, p.swing_up_lift, p.swing_down_lift
+    )
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-12)
+    assert np.ptp(got) > 0.05
+
+
 NUMERIC = ["horizon", "jerk_weight", "zmp_weight", "vertical_jerk_weight", "height_weight",
-           "height_below", "height_above", "tol", "max_iter", "period"]  # fmt: skip
+           "height_below", "height_above", "rise_fraction", "swing_up_lift", "swing_down_lift",
+           "tol", "max_iter", "period"]  # fmt: skip
 
 
 @pytest.mark.parametrize("name", NUMERIC)
@@ -122,7 +157,8 @@ def test_bad_numbers_are_parameter_errors(name, value):
 @pytest.mark.parametrize(
     ("name", "value"),
     [("horizon", 0), ("horizon", 201), ("jerk_weight", 0.0), ("zmp_weight", -1.0),
-     ("height_below", 1.0), ("tol", 0.1), ("max_iter", 0), ("period", 0.0),
+     ("height_below", 1.0), ("rise_fraction", 1.5), ("swing_up_lift", 0.06),
+     ("swing_down_lift", -0.001), ("tol", 0.1), ("max_iter", 0), ("period", 0.0),
      ("solver", "sqp_qrqp"), ("jit", 1)],
 )  # fmt: skip
 def test_out_of_range_parameters_are_refused(name, value):

@@ -367,16 +367,16 @@ def test_swing_up_sole_pitch_from_the_horizontal_peaks_at_the_stated_angle(name,
     ],
 )
 @pytest.mark.parametrize("gen", zmpbench.list_generators())
-def test_the_legs_reach_every_target_of_the_paper_terrains(name, params, gen, request):
+def test_the_legs_reach_every_target_of_the_paper_terrains(name, params, gen):
     """Over the whole walk of each of the paper's terrains (defaults: 6 treads, 0.8 m slopes) the
     leg IK finds every target within the joint limits, with every generator: the plan does not
     stop (it did on the stairs up, the 15 deg upslope and the transition before the heel-off and
     early rise, and with the MPC on the 15 deg downslope before the CoM lift of swings down).
     A generator for flat ground only refuses the terrain (ParameterError) when the controller is
     built. A generator that plans the height is planned once (``plan_per_step=False``: its plan
-    does not depend on the T frame, test above); its own height has no swing-up CoM lift, and on
-    the stairs up the swing leg's ankle roll then needs 24.13 deg of 24 (measured): a known
-    shortfall (docs/generators/variable_height_nmpc.md)."""
+    does not depend on the T frame, test above); the NMPC's reference height carries the
+    controller's rise fraction and swing-up CoM lift (without them the stairs up failed: the
+    rear leg's reach by 5 um in double support, the swing leg's ankle roll by 0.13 deg)."""
     t = get_terrain(name, **params)
     caps = zmpbench.generator_class(gen).capabilities
     if caps.flat_ground_only:
@@ -384,8 +384,6 @@ def test_the_legs_reach_every_target_of_the_paper_terrains(name, params, gen, re
             WalkingController(terrain_plan(t), gen, terrain=t)
         return
     kw = {"plan_per_step": False} if caps.varies_height else {}
-    if caps.varies_height and name == "stairs_up":
-        request.applymarker(pytest.mark.xfail(strict=True, reason="ankle roll 24.13 > 24 deg"))
     c = WalkingController(terrain_plan(t), gen, terrain=t, **kw)
     assert c.ik_error is None, c.ik_error
     assert c.end_time == pytest.approx(float(c.phase_times[-1]), abs=c.ik_dt)
