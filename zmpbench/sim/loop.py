@@ -39,6 +39,7 @@ from zmpbench.robots import UnreachableError
 from zmpbench.sim.controller import reference_in_frame
 from zmpbench.sim.disturbances import TargetDelay, active_push_force, sensed_forces
 from zmpbench.sim.estimation import CONTACT_THRESHOLD_N
+from zmpbench.sim.generated import move_unlifted_footsteps
 from zmpbench.sim.settings import WalkSettings
 
 
@@ -58,6 +59,10 @@ class OnlineTargets:
     with state (c, v, a) and jerk u, ``c + v t + a t^2/2 + u t^3/6`` (the cart-table models of
     preview control and the MPC hold the jerk over a sample). Before the first re-plan it is the
     plan's CoM spline. The height is the plan's height schedule.
+
+    A generator that chooses footsteps (``chooses_footsteps``) re-plans them too: each tick's
+    footsteps move the swings not yet lifted off (:func:`~zmpbench.sim.generated.
+    move_unlifted_footsteps`; ``footstep_moves`` counts the ticks that moved one).
     """
 
     def __init__(self, ctrl: Any, replan: bool) -> None:
@@ -76,6 +81,8 @@ class OnlineTargets:
         self._prepared = None
         self._knot_q: dict[int, np.ndarray] = {}
         self.replans = 0
+        self.footstep_moves = 0
+        self.moves_feet = replan and ctrl.generator.capabilities.chooses_footsteps
         if replan:
             gen = ctrl.generator
             caps = gen.capabilities
@@ -88,8 +95,9 @@ class OnlineTargets:
                 raise ParameterError(
                     "com_height.pelvis_mode", ctrl.pelvis_mode, "'fixed_offset' when re-planning"
                 )
-            self._prepared = gen.setup(ctrl.model, ctrl.reference.dt)
-            self.period = gen.session(ctrl.reference, ctrl.model, self._prepared).period_samples
+            ref = ctrl.generator_reference
+            self._prepared = gen.setup(ctrl.model, ref.dt)
+            self.period = gen.session(ref, ctrl.model, self._prepared).period_samples
 
     # -- generator ticks ---------------------------------------------------------------------
     def frame_at(self, t: float) -> Frame:
@@ -104,7 +112,7 @@ class OnlineTargets:
         frame = self.frame_at(k * self.dt)
         key = frame.matrix.tobytes()
         if key not in self._sessions:
-            ref = reference_in_frame(ctrl.reference, frame)
+            ref = reference_in_frame(ctrl.generator_reference, frame)
             self._sessions[key] = (frame, ctrl.generator.session(ref, ctrl.model, self._prepared))
         frame, session = self._sessions[key]
         r2 = frame.rotation[:2, :2]
@@ -121,6 +129,11 @@ class OnlineTargets:
             acceleration=r2.T @ self.rows["acc"][k],
         )
         out = session.step(k, state)
+        if self.moves_feet and out.footsteps is not None:
+            until = (k + self.period) * self.dt  # the next tick
+            self.footstep_moves += bool(
+                move_unlifted_footsteps(ctrl, out.footsteps, frame, t, until)
+            )
         m = out.com.shape[0]
         rows = self.rows
         rows["com"][k : k + m] = frame.xy_to_world(out.com)
