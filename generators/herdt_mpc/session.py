@@ -1,11 +1,10 @@
 """One walk of the Herdt MPC, tick by tick: one QP per MPC period over jerks and footsteps.
 
 Variables of the QP at sample ``k``: the jerks ``U_x, U_y`` of the N periods and the positions
-of the *free* footsteps, those whose swing has not lifted off yet and whose landing falls in the
-horizon (a footstep is decided by the last tick before its swing lifts off and fixed from then
-on: the foot is on its way there, and the walking controller plans a swing once, at lift-off;
-those beyond the horizon, and one entering it, are the previous footstep plus the plan's
-offset). Cost at the N MPC samples::
+of the *free* footsteps, those not yet landed whose landing falls in the horizon (a footstep is
+decided by the last tick before it lands and fixed from then on; one entering the horizon starts
+from the previous footstep plus the plan's offset; those beyond it are reported at the plan's
+positions until they enter). Cost at the N MPC samples::
 
     alpha |v_i - v_ref|^2 + beta |p_i - centre_i(F)|^2 + gamma |u_i|^2 + eps |F - F_guess|^2
 
@@ -89,13 +88,13 @@ class HerdtSession(GeneratorSession):
         """Indices of the footsteps the QP at sample ``k`` chooses (module docstring)."""
         t = k * self.dt
         horizon_end = t + self.params.horizon * self.period_samples * self.dt
-        lift, land = self.walk.t_lift, self.walk.t_land
-        return np.nonzero((lift > t + 1e-9) & (land <= horizon_end + 1e-9))[0]
+        tl = self.walk.t_land
+        return np.nonzero((tl > t + 1e-9) & (tl <= horizon_end + 1e-9))[0]
 
     def step(self, k: int, state: CoMState | None = None) -> CoMStates:
         """CoM states of samples ``k .. k + m - 1`` (fewer at the end) from one QP at ``k``;
-        ``state`` replaces the CoM state (x, y) as for ``linear_mpc``; the footsteps whose
-        swing has lifted off stay, the free ones are chosen again from that state."""
+        ``state`` replaces the CoM state (x, y) as for ``linear_mpc``; the footsteps already
+        landed stay, the free ones are chosen again from that state."""
         k = integer(f"{NAME}.session.k", k, 0, self.n - 1, error=ParameterError)
         if state is None:
             if k != self.next_k:
@@ -189,8 +188,6 @@ class HerdtSession(GeneratorSession):
         U = z[: 2 * N].reshape(2, N).T
         self.u_ws = np.vstack([U[1:], U[-1:]])
         F[free] = z[2 * N :].reshape(2, nf).T
-        for i in np.nonzero(~self._entered)[0]:  # beyond the horizon: the plan's steps on
-            F[i] = F[i - 1] + w.plan_xy[i] - w.plan_xy[i - 1]
         return U[0].copy()
 
     def _constraints(self, samples, a, Bx, By, free, nz) -> tuple[np.ndarray, np.ndarray]:

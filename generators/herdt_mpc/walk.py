@@ -56,8 +56,7 @@ class WalkStructure:
         n_swings: swings of the plan; footsteps ``0 .. n_swings + 1``, the first two fixed.
         plan_xy: the plan's footstep positions (n_swings + 2, 2) [m].
         yaw, left: each footstep's yaw [rad] and whether it is a left foot.
-        t_lift, t_land: lift-off time of the swing to each footstep and its landing time [s]
-            (-inf for the first two).
+        t_land: landing time of each footstep [s] (-inf for the first two).
         Cw: (n, n_swings + 2) centre coefficients; ``rect_yaw`` (n,), ``rect_half`` (n, 2).
         vref: the velocity reference per sample (n, 2) [m/s]; velocity: its walking value.
     """
@@ -74,8 +73,6 @@ class WalkStructure:
         b = plan.phase_times()
         self.t_land = np.full(n + 2, -np.inf)
         self.t_land[2:] = [float(b[2 * j + 3]) for j in range(n)]
-        self.t_lift = np.full(n + 2, -np.inf)
-        self.t_lift[2:] = [float(b[2 * j + 2]) for j in range(n)]
         M = np.zeros((n + 2, n + 2))  # support points P = M f
         M[0, 0] = M[0, 1] = 0.5
         for i in range(1, n + 1):

@@ -5,10 +5,10 @@
   reference; :func:`chosen_plan` puts its footsteps (in T) into the world as the walk's plan,
   so the feet (:class:`~zmpbench.sim.feet.FeetPlanning`) swing to and land where it said, and the
   walk's ZMP reference and support polygons become those of its footsteps. Re-planning
-  (``feedback.mode = "replan"``), each tick's footsteps move the swings that have not lifted off
-  yet (:func:`move_unlifted_footsteps`): a swing's landing is the latest plan's at its lift-off
-  and fixed from then on (as the generator's own footsteps), and the ZMP reference and support
-  polygons follow.
+  (``feedback.mode = "replan"``), a swing lifting off before the next tick lands on this tick's
+  footstep (:func:`move_unlifted_footsteps`): its landing is the last plan's before its lift-off,
+  fixed from then on (the generator may still move it until it lands), and the ZMP reference and
+  support polygons follow.
 * ``varies_height``: the CoM target's height is the generator's (above each segment's T origin)
   instead of the controller's :func:`~zmpbench.sim.controller.com_height_schedule`, and the
   "ZMP shift from vertical CoM motion" (:func:`planned_height_zmp_error`) is the exact point-mass

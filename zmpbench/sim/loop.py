@@ -60,9 +60,11 @@ class OnlineTargets:
     preview control and the MPC hold the jerk over a sample). Before the first re-plan it is the
     plan's CoM spline. The height is the plan's height schedule.
 
-    A generator that chooses footsteps (``chooses_footsteps``) re-plans them too: each tick's
-    footsteps move the swings not yet lifted off (:func:`~zmpbench.sim.generated.
-    move_unlifted_footsteps`; ``footstep_moves`` counts the ticks that moved one).
+    A generator that chooses footsteps (``chooses_footsteps``) re-plans them too: a swing lifting
+    off before the next tick lands on this tick's footstep (:func:`~zmpbench.sim.generated.
+    move_unlifted_footsteps`; ``footstep_moves`` counts the ticks that moved one). The sessions
+    plan from the reference of the plan the controller was given
+    (``WalkingController.generator_reference``), as its first run did.
     """
 
     def __init__(self, ctrl: Any, replan: bool) -> None:
