@@ -21,9 +21,7 @@ different heights or tilted is a :class:`~zmpbench.errors.ParameterError` (the Q
 terrain constraints).
 
 ``capabilities``: ``online``, ``replans_from_state`` (a measured CoM state replaces the
-session's; the footsteps already landed stay, the free ones are chosen again from it; a
-re-planning walking controller lands each swing where the last plan before its lift-off chose)
-and
+session's; the footsteps already landed stay, the free ones are chosen again from it) and
 ``chooses_footsteps``: the CoM states carry the footsteps (:class:`~zmpbench.plan.Footstep`,
 the plan's feet and order) and the walking controller places the swing feet there.
 """

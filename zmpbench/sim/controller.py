@@ -462,20 +462,6 @@ class WalkingController(FeetPlanning):
         self.com_samples = np.column_stack([com, com_z])
         self.com_spline = CubicSpline(times, self.com_samples, bc_type="clamped", axis=0)
 
-    def replace_plan(self, plan: FootstepPlan, t: float) -> None:
-        """Walk on ``plan`` from ``t`` [s] on (same timing and feet; footsteps moved by a
-        re-planning generator that chooses them, :func:`zmpbench.sim.generated.
-        move_unlifted_footsteps`): the ZMP reference and polygons, and the feet of the IK knots
-        from ``t`` on."""
-        self.plan = plan
-        self.reference = zmp_reference(plan, self.generator_dt, self.reference.shape)
-        self.__dict__.pop("_swing_shapes", None)
-        tk = self.all_knot_times
-        i0 = int(np.searchsorted(tk, t - 1e-9))
-        for foot, (pos, rot) in self.feet_poses(tk[i0:]).items():
-            self.all_knot_feet[foot][0][i0:] = pos
-            self.all_knot_feet[foot][1][i0:] = rot
-
     def sole_pose(self, foot: str, t: float) -> np.ndarray:
         """The commanded sole-centre pose (4x4, world) of ``foot`` at time ``t`` [s]."""
         pos, rot = self.feet_poses(np.array([float(t)]))[foot]

@@ -39,7 +39,6 @@ from zmpbench.robots import UnreachableError
 from zmpbench.sim.controller import reference_in_frame
 from zmpbench.sim.disturbances import TargetDelay, active_push_force, sensed_forces
 from zmpbench.sim.estimation import CONTACT_THRESHOLD_N
-from zmpbench.sim.generated import move_unlifted_footsteps
 from zmpbench.sim.settings import WalkSettings
 
 
@@ -60,11 +59,10 @@ class OnlineTargets:
     preview control and the MPC hold the jerk over a sample). Before the first re-plan it is the
     plan's CoM spline. The height is the plan's height schedule.
 
-    A generator that chooses footsteps (``chooses_footsteps``) re-plans them too: a swing lifting
-    off before the next tick lands on this tick's footstep (:func:`~zmpbench.sim.generated.
-    move_unlifted_footsteps`; ``footstep_moves`` counts the ticks that moved one). The sessions
-    plan from the reference of the plan the controller was given
-    (``WalkingController.generator_reference``), as its first run did.
+    The sessions plan from the reference of the plan the controller was given
+    (``WalkingController.generator_reference``), as its first run did: for a generator that
+    chooses footsteps, not from the reference of the footsteps it chose. Its re-chosen footsteps
+    do not move the feet (planned once, before the walk: ``docs/generators/herdt_mpc.md``).
     """
 
     def __init__(self, ctrl: Any, replan: bool) -> None:
@@ -83,8 +81,6 @@ class OnlineTargets:
         self._prepared = None
         self._knot_q: dict[int, np.ndarray] = {}
         self.replans = 0
-        self.footstep_moves = 0
-        self.moves_feet = replan and ctrl.generator.capabilities.chooses_footsteps
         if replan:
             gen = ctrl.generator
             caps = gen.capabilities
@@ -131,11 +127,6 @@ class OnlineTargets:
             acceleration=r2.T @ self.rows["acc"][k],
         )
         out = session.step(k, state)
-        if self.moves_feet and out.footsteps is not None:
-            until = (k + self.period) * self.dt  # the next tick
-            self.footstep_moves += bool(
-                move_unlifted_footsteps(ctrl, out.footsteps, frame, t, until)
-            )
         m = out.com.shape[0]
         rows = self.rows
         rows["com"][k : k + m] = frame.xy_to_world(out.com)

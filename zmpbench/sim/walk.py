@@ -236,6 +236,7 @@ def simulate_walk(
     dt = tm.physics_dt
     end = ctrl.end_time if tm.max_time is None else min(ctrl.end_time, tm.max_time)
     n = int(math.floor(end / dt + 1e-9))
+    fine = zmp_reference(ctrl.plan, dt, ctrl.reference.shape)
     t_sim0 = time.perf_counter()
     with ExitStack() as stack:
         recorder = None
@@ -271,8 +272,6 @@ def simulate_walk(
         if recorder is not None:
             recorder.finish()  # the frames still being rendered
     t_sim = time.perf_counter() - t_sim0
-    # after the loop: a re-planning generator that chooses footsteps may have moved them
-    fine = zmp_reference(ctrl.plan, dt, ctrl.reference.shape)
     t_fall, reason = rec.time_of_fall, rec.fall_reason
     if not rec.fell and reason is None and ctrl.ik_error is not None:
         t_fall = ctrl.ik_error.time
