@@ -377,6 +377,9 @@ class WalkingController(FeetPlanning):
         self.generator = get_generator(generator, **dict(generator_params or {}))
 
         self.reference = zmp_reference(plan, self.generator_dt, settings.reference_shape)
+        #: What the generator plans from, also when re-planning: the given plan's reference
+        #: (for a generator that chooses footsteps, ``reference`` becomes its footsteps').
+        self.generator_reference = self.reference
         self.plan: FootstepPlan = self.reference.plan  # DSPs possibly grown for the shape
         self.phase_times = self.plan.phase_times()
         self._check_heel_off()

@@ -58,6 +58,11 @@ class OnlineTargets:
     with state (c, v, a) and jerk u, ``c + v t + a t^2/2 + u t^3/6`` (the cart-table models of
     preview control and the MPC hold the jerk over a sample). Before the first re-plan it is the
     plan's CoM spline. The height is the plan's height schedule.
+
+    The sessions plan from the reference of the plan the controller was given
+    (``WalkingController.generator_reference``), as its first run did: for a generator that
+    chooses footsteps, not from the reference of the footsteps it chose. Its re-chosen footsteps
+    do not move the feet (planned once, before the walk: ``docs/generators/herdt_mpc.md``).
     """
 
     def __init__(self, ctrl: Any, replan: bool) -> None:
@@ -88,8 +93,9 @@ class OnlineTargets:
                 raise ParameterError(
                     "com_height.pelvis_mode", ctrl.pelvis_mode, "'fixed_offset' when re-planning"
                 )
-            self._prepared = gen.setup(ctrl.model, ctrl.reference.dt)
-            self.period = gen.session(ctrl.reference, ctrl.model, self._prepared).period_samples
+            ref = ctrl.generator_reference
+            self._prepared = gen.setup(ctrl.model, ref.dt)
+            self.period = gen.session(ref, ctrl.model, self._prepared).period_samples
 
     # -- generator ticks ---------------------------------------------------------------------
     def frame_at(self, t: float) -> Frame:
@@ -104,7 +110,7 @@ class OnlineTargets:
         frame = self.frame_at(k * self.dt)
         key = frame.matrix.tobytes()
         if key not in self._sessions:
-            ref = reference_in_frame(ctrl.reference, frame)
+            ref = reference_in_frame(ctrl.generator_reference, frame)
             self._sessions[key] = (frame, ctrl.generator.session(ref, ctrl.model, self._prepared))
         frame, session = self._sessions[key]
         r2 = frame.rotation[:2, :2]
