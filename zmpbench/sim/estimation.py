@@ -40,6 +40,9 @@ class StateEstimate:
         zmp: the force sensors' centre of pressure (2,) [m] (NaN without contact).
         contacts: (left, right) foot loaded.
         source: ``"kinematic"`` or ``"ground_truth"``.
+        pad_forces: the force sensors' readings (2 n,) [N], left pads then right (None when
+            not given); pad_positions: the pads' positions (2 n, 3) [m] (a foot's centre of
+            pressure, for a stabilizer's foot damping control).
     """
 
     time: float
@@ -48,6 +51,8 @@ class StateEstimate:
     zmp: np.ndarray
     contacts: tuple[bool, bool]
     source: str
+    pad_forces: np.ndarray | None = None
+    pad_positions: np.ndarray | None = None
 
 
 class _Estimator:
@@ -77,7 +82,10 @@ class _Estimator:
             zmp = f[loaded] @ meas.pad_positions[loaded, :2] / f[loaded].sum()
         n = f.size // 2
         contacts = (bool(loaded[:n].any()), bool(loaded[n:].any()))
-        return StateEstimate(t, com, self._vel.copy(), zmp, contacts, self.source)
+        return StateEstimate(
+            t, com, self._vel.copy(), zmp, contacts, self.source,
+            np.array(f, dtype=float), np.array(meas.pad_positions, dtype=float),
+        )  # fmt: skip
 
 
 class GroundTruthEstimator(_Estimator):

@@ -164,8 +164,14 @@ class OnlineTargets:
         return np.array([xy[0], xy[1], plan[2]])
 
     # -- online IK ------------------------------------------------------------------------------
-    def knot_q(self, i: int, stabilize: Callable[[float, np.ndarray], np.ndarray]) -> np.ndarray:
-        """Leg angles (12,) at IK knot ``i`` for the (stabilized) CoM command."""
+    def knot_q(
+        self,
+        i: int,
+        stabilize: Callable[[float, np.ndarray], np.ndarray],
+        offsets: Callable[[], np.ndarray | None] | None = None,
+    ) -> np.ndarray:
+        """Leg angles (12,) at IK knot ``i`` for the (stabilized) CoM command, plus the
+        stabilizer's leg ``offsets`` (read after ``stabilize``), within the joints' ranges."""
         q = self._knot_q.get(i)
         if q is None:
             ctrl = self.ctrl
@@ -174,14 +180,39 @@ class OnlineTargets:
             com = stabilize(t, self.com_at(t))
             pelvis = com - ctrl.all_knot_rots[i] @ ctrl.com_offset
             q = ctrl.solve_legs_at(i, pelvis)
+            extra = None if offsets is None else offsets()
+            if extra is not None:
+                q = q + extra
+                self._check_limits(q, pelvis)
             self._knot_q[i] = q
         return q
 
-    def targets(self, t: float, stabilize) -> tuple[np.ndarray, np.ndarray]:
+    def _check_limits(self, q: np.ndarray, pelvis: np.ndarray) -> None:
+        """An ``UnreachableError`` when a leg angle with the stabilizer's offsets leaves its
+        range (an IK stop, as the IK's own limits are)."""
+        robot = self.ctrl.robot
+        if not hasattr(self, "_limits"):
+            names = robot.leg_joint_names("R") + robot.leg_joint_names("L")
+            lim = robot.joint_limits()
+            self._limits = (names, np.array([lim[n] for n in names]))
+        names, lim = self._limits
+        bad = np.flatnonzero((q < lim[:, 0]) | (q > lim[:, 1]))
+        if bad.size:
+            j = int(bad[0])
+            target = np.eye(4)
+            target[:3, 3] = pelvis
+            raise UnreachableError(
+                "R" if j < 6 else "L", target, names[j],
+                f"needs {math.degrees(q[j]):.3f} deg outside "
+                f"[{math.degrees(lim[j, 0]):.1f}, {math.degrees(lim[j, 1]):.1f}] deg "
+                "with the stabilizer's offset",
+            )  # fmt: skip
+
+    def targets(self, t: float, stabilize, offsets=None) -> tuple[np.ndarray, np.ndarray]:
         """Leg position and velocity targets at time ``t``: linear between IK knots."""
         ik_dt = self.ctrl.ik_dt
         i = int(math.floor(t / ik_dt + 1e-9))
-        q0, q1 = self.knot_q(i, stabilize), self.knot_q(i + 1, stabilize)
+        q0, q1 = self.knot_q(i, stabilize, offsets), self.knot_q(i + 1, stabilize, offsets)
         u = (t - i * ik_dt) / ik_dt
         return q0 + (q1 - q0) * u, (q1 - q0) / ik_dt
 
@@ -229,6 +260,8 @@ def run_loop(
     replan = settings.feedback.mode == "replan"
     online = replan or not stabilizer.is_identity
     targets = OnlineTargets(ctrl, replan) if online else None
+    if online:
+        stabilizer.attach(ctrl.robot, targets.pose_com)
     if online:
         q_t = qd_t = None
     else:
@@ -293,7 +326,7 @@ def run_loop(
                         if len(estimates) < 100000:
                             estimates.append(estimate)
                 try:
-                    qk, qdk = targets.targets(float(times[k]), stabilize)
+                    qk, qdk = targets.targets(float(times[k]), stabilize, stabilizer.leg_offsets)
                 except UnreachableError as exc:
                     t_fall, reason, k_done = float(t_start), f"ik: {exc}", k
                     break

@@ -8,7 +8,7 @@ Stabilizers register by name (:func:`register_stabilizer`), as generators do. A 
 correction is evaluated when the loop solves an IK knot (every ``timing.ik_dt``), from the
 estimate made at that physics step; :meth:`Stabilizer.bind` gives it the walk's model first.
 
-Published laws here:
+Published laws here and in plug-in modules:
 
 * ``"com_zmp"`` (:class:`ComZmpStabilizer`): the CoM-ZMP controller of Choi, Kim, Oh and You,
   "On the walking control for humanoid robot based on kinematic resolution of CoM Jacobian with
@@ -16,12 +16,16 @@ Published laws here:
   ``CoMZMPController`` states it: ``x_dot = x_dot* - K_zmp (p* - p) + K_com (x* - x)``. Gains from
   the walk's LIPM, ``omega = sqrt(g / H)``: ``K_zmp = omega / 2``, ``K_com = 2 omega`` (Choi's
   conditions ``K_com > omega > K_zmp > 0``), the same on every terrain (``docs/simulation.md``).
+* ``"lipm_tracking"`` (:class:`~zmpbench.sim.stabilizer_lipm.LipmTrackingStabilizer`): Kajita et
+  al. 2010's ZMP feedback with foot damping control, as in hrpsys-base's Stabilizer; it leaves
+  the CoM command alone and turns the ankles (:meth:`Stabilizer.leg_offsets`).
 """
 
 from __future__ import annotations
 
 import math
 from abc import ABC, abstractmethod
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -50,6 +54,17 @@ class Stabilizer(ABC):
 
     def bind(self, com_height: float, gravity: float) -> None:
         """The walk's LIPM, before the first :meth:`correct` (default: unused)."""
+        return None
+
+    def attach(self, robot: Any, pose_com: Callable[[float], np.ndarray]) -> None:
+        """The walk's robot and the model CoM (3,) of the pose commanded at a time (the
+        loop's :meth:`~zmpbench.sim.loop.OnlineTargets.pose_com`), before the first
+        :meth:`correct` of an online walk (default: unused)."""
+        return None
+
+    def leg_offsets(self) -> np.ndarray | None:
+        """Angles (12,) [rad] added to the IK's leg angles (right leg then left, each hip yaw
+        first) at the knot just corrected, e.g. ankle rotations; None: none (the default)."""
         return None
 
 
@@ -158,3 +173,7 @@ def get_stabilizer(name: str) -> Stabilizer:
         return _STABILIZERS[name]()
     except KeyError:
         raise UnknownStabilizerError(name, list_stabilizers()) from None
+
+
+# the plug-in laws shipped with the package register themselves on import
+from zmpbench.sim import stabilizer_lipm as _stabilizer_lipm  # noqa: E402, F401

@@ -1,0 +1,194 @@
+"""Kajita et al. 2010's stabilizer: ZMP feedback on the LIPM tracking error, realised by foot
+damping control at the ankles (``feedback.stabilizer = "lipm_tracking"``).
+
+Source: S. Kajita, M. Morisawa, K. Miura, S. Nakaoka, K. Harada, K. Kaneko, F. Kanehiro,
+K. Yokoi, "Biped walking stabilization based on linear inverted pendulum tracking", IROS 2010
+(doi:10.1109/IROS.2010.5651082), as hrpsys-base implements it (``rtc/Stabilizer``):
+
+* **ZMP feedback**: ``p_d = p_ref + k1 (c_ref - c) + k2 (c_ref' - c') + k3 (p_ref - p)``; hrpsys'
+  defaults ``k1 = -1.41429 * 0.9``, ``k2 = -0.404082 * 0.9``, ``k3 = -0.18 * 0.9`` are for an
+  HRP-class robot. They satisfy ``k2 = k1 / omega`` with ``omega = sqrt(9.8 / 0.8) = 3.5 1/s``
+  (a CoM 0.8 m high): the first two terms are DCM feedback ``k1 (xi_ref - xi)``,
+  ``xi = c + c'/omega``. With the ZMP following ``p_d`` the error obeys
+  ``e'' = omega^2 (e + (k1 e + k2 e') / (1 + k3))``, poles ``-omega`` and
+  ``-omega (|k1| / (1 + k3) - 1)`` (``-0.52 omega`` with the 0.9 factor): the law in units of
+  ``omega``. For HOAP-2 we keep that dimensionless law: ``k1``, ``k3`` as published and
+  ``k2 = k1 / omega`` with the walk's ``omega = sqrt(g / H)`` (6.45 1/s: ``k2 = -0.197 s``).
+* **Foot damping control** (one per foot, pitch and roll): ``theta' = (tau_d - tau) / D -
+  theta / T``, the ankle turned by ``theta`` on top of the IK; ``tau`` from the foot's four force
+  sensors about its centre, ``tau_d`` the torque that puts the foot's centre of pressure at its
+  desired point. hrpsys' ``D = 100 N m s/rad``, ``T = 1.5 s`` are for HRP-2 (58 kg, CoM 0.8 m);
+  scaled by Froude similarity (torque ~ m g H, time ~ 1/omega): ``D = 100 * (m g H / omega) /
+  (58 * 9.8 * 0.8 / 3.5)`` (HOAP-2, 7.12 kg: 1.97 N m s/rad), ``T = 1.5 s * 3.5 / omega``
+  (0.81 s).
+
+Mapping to HOAP-2's position-controlled loop (each stated in :class:`LipmTrackingStabilizer`):
+the CoM command is left unchanged; ``c`` is the estimated CoM minus the model CoM of the
+commanded pose (the tracking error, so that the fixed CoM-pelvis offset's bias is not fed back,
+as re-planning does), ``c'`` its filtered difference; ``p_ref`` the command's LIPM ZMP shifted by
+the same bias; the desired centre of pressure of a foot is ``p_d`` when it is the only loaded
+foot, its pads' centre plus ``p_d - p_ref`` when both are loaded (hrpsys distributes by the
+reference's ratio; the feet's force split is left to the plan), each projected on its pads'
+rectangle (the set of reachable centres of pressure). An unloaded foot's angles relax with ``T``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from zmpbench.errors import ParameterError
+from zmpbench.sim.stabilizer import Stabilizer, register_stabilizer
+
+#: hrpsys-base's Stabilizer defaults (Kajita et al. 2010): ZMP feedback gains, and the reference
+#: robot they are for (HRP-2: mass [kg], CoM height [m], gravity [m/s^2]).
+HRPSYS_K1 = -1.41429 * 0.9
+HRPSYS_K2 = -0.404082 * 0.9
+HRPSYS_K3 = -0.18 * 0.9
+HRPSYS_DAMPING = 100.0  # D [N m s/rad]
+HRPSYS_TIME_CONSTANT = 1.5  # T [s]
+HRPSYS_MASS, HRPSYS_HEIGHT, HRPSYS_GRAVITY = 58.0, 0.8, 9.8
+#: A foot counts as loaded above this total force [N].
+LOADED_N = 1.0
+
+
+def hrpsys_omega() -> float:
+    """The LIPM omega [1/s] of the reference robot hrpsys' defaults are for."""
+    return math.sqrt(HRPSYS_GRAVITY / HRPSYS_HEIGHT)
+
+
+def scaled_gains(mass: float, com_height: float, gravity: float) -> dict[str, float]:
+    """The law's gains for a robot of ``mass`` [kg], LIPM height ``com_height`` [m] (module
+    docstring): ``k1``, ``k2`` [s], ``k3``, ``damping`` D [N m s/rad], ``time_constant`` T [s]."""
+    for name, v in (("mass", mass), ("com_height", com_height), ("gravity", gravity)):
+        if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0.0):
+            raise ParameterError(name, v, "a positive finite number")
+    omega = math.sqrt(gravity / com_height)
+    w_ref = hrpsys_omega()
+    torque_time = mass * gravity * com_height / omega
+    ref_torque_time = HRPSYS_MASS * HRPSYS_GRAVITY * HRPSYS_HEIGHT / w_ref
+    return {
+        "omega": omega,
+        "k1": HRPSYS_K1,
+        "k2": HRPSYS_K1 / omega,
+        "k3": HRPSYS_K3,
+        "damping": HRPSYS_DAMPING * torque_time / ref_torque_time,
+        "time_constant": HRPSYS_TIME_CONSTANT * w_ref / omega,
+    }
+
+
+@register_stabilizer
+class LipmTrackingStabilizer(Stabilizer):
+    """Kajita et al. 2010's ZMP feedback with foot damping control (module docstring).
+
+    At each IK knot (step ``h``), from the estimate made one physics step before it:
+
+    * tracking error ``e = c_est - c_model`` (model CoM of the commanded pose at the estimate's
+      time, :meth:`attach`), ``e'`` its backward difference filtered with ``VELOCITY_FILTER_S``;
+    * ``p_ref = x*(t1) - x*''(t1) / omega^2 + (c_model - x*(t1))``, the command's LIPM ZMP at the
+      estimate's knot ``t1`` (central second difference) with the model's bias;
+    * ``delta = p_d - p_ref = -k1 e - k2 e' + k3 (p_ref - p)`` with ``p`` the sensors' ZMP;
+    * per foot, the desired centre of pressure ``q_d`` (module docstring) and, in the foot's
+      frame (x forward from its rear pads to its front pads), the pitch and roll of the damping
+      law: ``pitch' = F (q_d - q)_x / D - pitch / T``, ``roll' = -F (q_d - q)_y / D - roll / T``
+      (a positive ankle pitch turns the toe down and moves the centre of pressure forward; a
+      positive roll lifts the +y edge), explicit Euler over ``h``;
+    * :meth:`leg_offsets` adds (pitch, roll) to each leg's ankle pitch and roll joints.
+
+    Without an estimate, or with no loaded sensor, the angles are held.
+    """
+
+    name = "lipm_tracking"
+    #: Time constant [s] of the filter on the tracking error's difference (4 IK periods).
+    VELOCITY_FILTER_S = 0.02
+    #: Column of the ankle pitch and roll in one leg's six angles (hip yaw first).
+    ANKLE_PITCH, ANKLE_ROLL = 4, 5
+
+    def __init__(self) -> None:
+        self.gains: dict[str, float] | None = None
+        self._height = self._gravity = math.nan
+        self._pose_com: Callable[[float], np.ndarray] | None = None
+        self._half: np.ndarray | None = None
+        self.theta = np.zeros((2, 2))  # (right, left) x (pitch, roll) [rad]
+        self.delta = np.zeros(2)
+        self._e: np.ndarray | None = None
+        self._de = np.zeros(2)
+        self._hist: list[tuple[float, np.ndarray]] = []
+
+    def bind(self, com_height: float, gravity: float) -> None:
+        if not (com_height > 0.0 and gravity > 0.0):
+            raise ParameterError("com_height, gravity", (com_height, gravity), "positive")
+        self._height, self._gravity = float(com_height), float(gravity)
+
+    def attach(self, robot: Any, pose_com: Callable[[float], np.ndarray]) -> None:
+        if not math.isfinite(self._height):
+            raise ParameterError("stabilizer", self.name, "bound to a model (bind) before attach")
+        self.gains = scaled_gains(float(robot.total_mass), self._height, self._gravity)
+        pads = np.abs(np.asarray(robot.sole.pad_offsets, dtype=float))
+        self._half = pads.max(axis=0)  # the pads' rectangle half sizes (x, y) [m]
+        self._pose_com = pose_com
+
+    def leg_offsets(self) -> np.ndarray:
+        out = np.zeros(12)
+        for i in range(2):  # right leg (columns 0-5), left leg (6-11)
+            out[6 * i + self.ANKLE_PITCH] = self.theta[i, 0]
+            out[6 * i + self.ANKLE_ROLL] = self.theta[i, 1]
+        return out
+
+    def correct(self, t: float, com: np.ndarray, estimate: Any) -> np.ndarray:
+        if self.gains is None or self._pose_com is None:
+            raise ParameterError("stabilizer", self.name, "attached to a walk (attach) before use")
+        xy = np.asarray(com[:2], dtype=float)
+        if self._hist and t <= self._hist[-1][0] + 1e-12:  # a knot solved again (re-plan)
+            return np.asarray(com, dtype=float)
+        self._hist = [*self._hist[-2:], (float(t), xy.copy())]
+        if len(self._hist) < 3 or estimate is None or estimate.pad_forces is None:
+            return np.asarray(com, dtype=float)
+        (t0, c0), (t1, c1), (t2, c2) = self._hist
+        h = t2 - t1
+        g = self.gains
+        model = np.asarray(self._pose_com(t1), dtype=float)[:2]
+        e = np.asarray(estimate.com[:2], dtype=float) - model
+        if self._e is not None:
+            a = 1.0 - math.exp(-h / self.VELOCITY_FILTER_S)
+            self._de = self._de + a * ((e - self._e) / h - self._de)
+        self._e = e
+        acc = 2.0 * ((c2 - c1) / h - (c1 - c0) / (t1 - t0)) / (t2 - t0)
+        p_ref = c1 - acc / g["omega"] ** 2 + (model - c1)
+        p = np.asarray(estimate.zmp, dtype=float)
+        if not np.all(np.isfinite(p)):
+            return np.asarray(com, dtype=float)
+        self.delta = -g["k1"] * e - g["k2"] * self._de + g["k3"] * (p_ref - p)
+        self._damp(h, p_ref + self.delta, estimate.pad_forces, estimate.pad_positions)
+        return np.asarray(com, dtype=float)
+
+    def _damp(self, h: float, p_d: np.ndarray, forces, positions) -> None:
+        """One Euler step of both feet's damping control towards the desired ZMP ``p_d``."""
+        f = np.asarray(forces, dtype=float)
+        pos = np.asarray(positions, dtype=float)
+        n = f.size // 2
+        # estimate pads: left foot first, then right; theta rows: right, then left
+        feet = {1: (f[:n], pos[:n]), 0: (f[n:], pos[n:])}
+        loaded = {i: float(ff.sum()) > LOADED_N for i, (ff, _) in feet.items()}
+        both = loaded[0] and loaded[1]
+        d, tc = self.gains["damping"], self.gains["time_constant"]
+        for i, (ff, pp) in feet.items():
+            relax = -self.theta[i] / tc
+            if not loaded[i]:
+                self.theta[i] = self.theta[i] + h * relax
+                continue
+            force = float(ff.sum())
+            centre = pp[:, :2].mean(axis=0)
+            cop = ff @ pp[:, :2] / force
+            ax = pp[:2, :2].mean(axis=0) - pp[2:, :2].mean(axis=0)  # rear pads -> front pads
+            ax = ax / np.linalg.norm(ax)
+            ay = np.array([-ax[1], ax[0]])
+            want = centre + self.delta if both else p_d
+            local = np.array([(want - centre) @ ax, (want - centre) @ ay])
+            local = np.clip(local, -self._half, self._half)  # the reachable centres of pressure
+            err = local - np.array([(cop - centre) @ ax, (cop - centre) @ ay])
+            rate = np.array([force * err[0], -force * err[1]]) / d
+            self.theta[i] = self.theta[i] + h * (rate + relax)
