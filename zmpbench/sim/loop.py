@@ -306,6 +306,7 @@ def run_loop(
         return stabilizer.correct(t, c, estimate)
 
     half = n_pads // 2
+    observes = online and stabilizer.observes_pads
     for k in range(n):
         t_start = k * dt
         if k % every == 0:
@@ -346,6 +347,8 @@ def run_loop(
         meas = world.read()
         forces = sensed_forces(meas.pad_forces, noise, bias, rng)
         meas.pad_forces = forces  # what the estimator reads too
+        if observes:
+            stabilizer.observe(float(t_k), forces, meas.pad_positions)
         loaded = forces > CONTACT_THRESHOLD_N
         if loaded.any():
             zmp[k] = forces[loaded] @ meas.pad_positions[loaded, :2] / forces[loaded].sum()

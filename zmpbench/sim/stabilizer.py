@@ -47,6 +47,8 @@ class Stabilizer(ABC):
     is_identity: bool = False
     #: Whether it reads the estimate (the loop then runs the estimator at every control tick).
     needs_estimate: bool = True
+    #: Whether :meth:`observe` reads the force sensors after every physics step.
+    observes_pads: bool = False
 
     @abstractmethod
     def correct(self, t: float, com: np.ndarray, estimate: Any) -> np.ndarray:
@@ -60,6 +62,12 @@ class Stabilizer(ABC):
         """The walk's robot and the model CoM (3,) of the pose commanded at a time (the
         loop's :meth:`~zmpbench.sim.loop.OnlineTargets.pose_com`), before the first
         :meth:`correct` of an online walk (default: unused)."""
+        return None
+
+    def observe(self, t: float, pad_forces: np.ndarray, pad_positions: np.ndarray) -> None:
+        """The force sensors' readings (2 n,) [N] and the pads' positions (2 n, 3) [m] after
+        every physics step of an online walk, for a stabilizer that filters them at the physics
+        rate (called only when :attr:`observes_pads`; default: unused)."""
         return None
 
     def leg_offsets(self) -> np.ndarray | None:

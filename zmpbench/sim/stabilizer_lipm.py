@@ -20,7 +20,9 @@ K. Yokoi, "Biped walking stabilization based on linear inverted pendulum trackin
   desired point. hrpsys' ``D = 100 N m s/rad``, ``T = 1.5 s`` are for HRP-2 (58 kg, CoM 0.8 m);
   scaled by Froude similarity (torque ~ m g H, time ~ 1/omega): ``D = 100 * (m g H / omega) /
   (58 * 9.8 * 0.8 / 3.5)`` (HOAP-2, 7.12 kg: 1.97 N m s/rad), ``T = 1.5 s * 3.5 / omega``
-  (0.81 s).
+  (0.81 s). The damping used is :data:`DAMPING_FACTOR` = 5 times that scaled D (9.86 N m s/rad),
+  a measured departure: the scaled D leaves HOAP-2's ankles too compliant for PyBullet's rigid
+  pads and stiff servos (the paper walk falls at 4.6 s).
 
 Mapping to HOAP-2's position-controlled loop (each stated in :class:`LipmTrackingStabilizer`):
 the CoM command is left unchanged; ``c`` is the estimated CoM minus the model CoM of the
@@ -51,6 +53,11 @@ HRPSYS_K3 = -0.18 * 0.9
 HRPSYS_DAMPING = 100.0  # D [N m s/rad]
 HRPSYS_TIME_CONSTANT = 1.5  # T [s]
 HRPSYS_MASS, HRPSYS_HEIGHT, HRPSYS_GRAVITY = 58.0, 0.8, 9.8
+#: The damping D used, as a multiple of the Froude-scaled hrpsys value (measured, not derived: at
+#: 1x, 1.97 N m s/rad, HOAP-2's ankles are so compliant that the paper walk with convolution_sum
+#: drifts and falls at 4.6 s (ankle pitch 0.07 rad, CoM 8 mm behind its model; 6.4 s from the
+#: ground-truth CoM); at 5x, 9.9 N m s/rad, the ankles stay within 6 mrad and the CoM within 1 mm).
+DAMPING_FACTOR = 5.0
 #: A foot counts as loaded above this total force [N].
 LOADED_N = 1.0
 
@@ -75,7 +82,7 @@ def scaled_gains(mass: float, com_height: float, gravity: float) -> dict[str, fl
         "k1": HRPSYS_K1,
         "k2": HRPSYS_K1 / omega,
         "k3": HRPSYS_K3,
-        "damping": HRPSYS_DAMPING * torque_time / ref_torque_time,
+        "damping": DAMPING_FACTOR * HRPSYS_DAMPING * torque_time / ref_torque_time,
         "time_constant": HRPSYS_TIME_CONSTANT * w_ref / omega,
     }
 
@@ -102,8 +109,14 @@ class LipmTrackingStabilizer(Stabilizer):
     """
 
     name = "lipm_tracking"
-    #: Time constant [s] of the filter on the tracking error's difference (4 IK periods).
-    VELOCITY_FILTER_S = 0.02
+    observes_pads = True
+    #: Time constant [s] of the filter on the tracking error's difference (10 IK periods, about
+    #: 1 / (3 omega)); the difference is not taken across a change of the estimator's stance foot
+    #: (its CoM re-anchors on the other sole there: a step of up to mm in one knot).
+    VELOCITY_FILTER_S = 0.05
+    #: Time constant [s] of the first-order filter on each foot's force and moment (the force
+    #: sensors' reading, one sample per IK knot: rigid pads' contact forces are impulsive at 1 kHz).
+    WRENCH_FILTER_S = 0.03
     #: Column of the ankle pitch and roll in one leg's six angles (hip yaw first).
     ANKLE_PITCH, ANKLE_ROLL = 4, 5
 
@@ -114,6 +127,10 @@ class LipmTrackingStabilizer(Stabilizer):
         self._half: np.ndarray | None = None
         self.theta = np.zeros((2, 2))  # (right, left) x (pitch, roll) [rad]
         self.delta = np.zeros(2)
+        self._wrench = np.zeros((2, 3))  # filtered (force [N], first moment x, y [N m]) per foot
+        self._frames: list = [None, None]  # per foot: pads' centre, forward and left axes
+        self._t_obs: float | None = None
+        self._stance: bool | None = None
         self._e: np.ndarray | None = None
         self._de = np.zeros(2)
         self._hist: list[tuple[float, np.ndarray]] = []
@@ -152,6 +169,11 @@ class LipmTrackingStabilizer(Stabilizer):
         g = self.gains
         model = np.asarray(self._pose_com(t1), dtype=float)[:2]
         e = np.asarray(estimate.com[:2], dtype=float) - model
+        f = np.asarray(estimate.pad_forces, dtype=float)
+        stance = bool(f[: f.size // 2].sum() >= f[f.size // 2 :].sum())  # the estimator's rule
+        if stance != self._stance:  # the kinematic estimate re-anchors: no difference across
+            self._e = None
+        self._stance = stance
         if self._e is not None:
             a = 1.0 - math.exp(-h / self.VELOCITY_FILTER_S)
             self._de = self._de + a * ((e - self._e) / h - self._de)
@@ -165,30 +187,48 @@ class LipmTrackingStabilizer(Stabilizer):
         self._damp(h, p_ref + self.delta, estimate.pad_forces, estimate.pad_positions)
         return np.asarray(com, dtype=float)
 
-    def _damp(self, h: float, p_d: np.ndarray, forces, positions) -> None:
-        """One Euler step of both feet's damping control towards the desired ZMP ``p_d``."""
-        f = np.asarray(forces, dtype=float)
-        pos = np.asarray(positions, dtype=float)
+    def observe(self, t: float, pad_forces: np.ndarray, pad_positions: np.ndarray) -> None:
+        """Each foot's force and first moment about its pads' centre, in its frame, filtered
+        (first order, ``WRENCH_FILTER_S``) at the physics rate."""
+        if self._t_obs is None or t <= self._t_obs:
+            self._t_obs = t
+            self._filter_pads(pad_forces, pad_positions, 1.0)
+        else:
+            a = 1.0 - math.exp(-(t - self._t_obs) / self.WRENCH_FILTER_S)
+            self._t_obs = t
+            self._filter_pads(pad_forces, pad_positions, a)
+
+    def _filter_pads(self, pad_forces, pad_positions, a: float) -> None:
+        f = np.asarray(pad_forces, dtype=float)
+        pos = np.asarray(pad_positions, dtype=float)
         n = f.size // 2
-        # estimate pads: left foot first, then right; theta rows: right, then left
-        feet = {1: (f[:n], pos[:n]), 0: (f[n:], pos[n:])}
-        loaded = {i: float(ff.sum()) > LOADED_N for i, (ff, _) in feet.items()}
-        both = loaded[0] and loaded[1]
-        d, tc = self.gains["damping"], self.gains["time_constant"]
-        for i, (ff, pp) in feet.items():
-            relax = -self.theta[i] / tc
-            if not loaded[i]:
-                self.theta[i] = self.theta[i] + h * relax
-                continue
-            force = float(ff.sum())
+        # pads: left foot first, then right; rows of theta and the wrenches: right, then left
+        for i, (ff, pp) in ((1, (f[:n], pos[:n])), (0, (f[n:], pos[n:]))):
             centre = pp[:, :2].mean(axis=0)
-            cop = ff @ pp[:, :2] / force
             ax = pp[:2, :2].mean(axis=0) - pp[2:, :2].mean(axis=0)  # rear pads -> front pads
             ax = ax / np.linalg.norm(ax)
             ay = np.array([-ax[1], ax[0]])
-            want = centre + self.delta if both else p_d
-            local = np.array([(want - centre) @ ax, (want - centre) @ ay])
-            local = np.clip(local, -self._half, self._half)  # the reachable centres of pressure
-            err = local - np.array([(cop - centre) @ ax, (cop - centre) @ ay])
-            rate = np.array([force * err[0], -force * err[1]]) / d
+            rel = pp[:, :2] - centre
+            moment = np.array([ff @ (rel @ ax), ff @ (rel @ ay)])  # first moment [N m]
+            self._wrench[i] = self._wrench[i] + a * (np.r_[ff.sum(), moment] - self._wrench[i])
+            self._frames[i] = (centre, ax, ay)
+
+    def _damp(self, h: float, p_d: np.ndarray, forces, positions) -> None:
+        """One Euler step of both feet's damping control towards the desired ZMP ``p_d``."""
+        if self._t_obs is None:  # driven without observe(): the knot's reading, unfiltered
+            self._filter_pads(forces, positions, 1.0)
+        d, tc = self.gains["damping"], self.gains["time_constant"]
+        loaded = [self._wrench[i, 0] > LOADED_N for i in (0, 1)]
+        for i in (0, 1):
+            relax = -self.theta[i] / tc
+            if not loaded[i] or self._frames[i] is None:
+                self.theta[i] = self.theta[i] + h * relax
+                continue
+            centre, ax, ay = self._frames[i]
+            force, moment = self._wrench[i, 0], self._wrench[i, 1:]
+            want = centre + self.delta if all(loaded) else p_d
+            goal = np.array([(want - centre) @ ax, (want - centre) @ ay])
+            goal = np.clip(goal, -self._half, self._half)  # the reachable centres of pressure
+            err = force * goal - moment  # tau_d - tau, as first moments in the foot frame
+            rate = np.array([err[0], -err[1]]) / d
             self.theta[i] = self.theta[i] + h * (rate + relax)
