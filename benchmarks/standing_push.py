@@ -7,8 +7,9 @@ HOAP-2 stands on both feet (:func:`standing_plan`: the paper's stance, a rest lo
 test, so no step is taken); a short push (:data:`PUSH_S` = 20 ms, much shorter than
 ``1/omega`` = 0.16 s) at the pelvis at :data:`PUSH_AT_S`; "recovered" means no fall within
 :data:`AFTER_S` = 3 s after it ends (an IK stop counts as not recovered and is reported apart).
-The largest recovered impulse is bisected within ``[0, 2 J_max]`` to 5 % of ``J_max`` or
-0.05 N s, whichever is larger, with ``J_max = m omega d`` from
+The largest recovered impulse is bisected within ``[0, 1.2 J_max]`` to ``tol`` (default 15 %)
+of ``J_max``, so that the first walk is at the issue's target, 60 % (the full study of issue 13
+bisects to 5 %), with ``J_max = m omega d`` from
 :func:`~zmpbench.sim.disturbances.standing_push_bound`. The push acts on the pelvis, about
 40 mm above the CoM: it also gives the body an angular momentum, so the CoM's velocity change is
 not exactly ``J / m`` (the bound is for a CoM push; the table states both).
@@ -27,10 +28,10 @@ from zmpbench.sim import simulate_walk
 from zmpbench.sim.disturbances import standing_push_bound
 from zmpbench.sim.settings import Push, WalkSettings
 
-PUSH_AT_S = 1.0
+PUSH_AT_S = 0.5
 PUSH_S = 0.02
 AFTER_S = 3.0
-DIRECTIONS = (0.0, 45.0, 90.0, 135.0, 180.0, 225.0, 270.0, 315.0)
+DIRECTIONS = (0.0, 180.0, 90.0, 270.0, 45.0, 135.0, 225.0, 315.0)
 
 
 def standing_plan(rest: float = PUSH_AT_S + PUSH_S + AFTER_S + 1.0) -> FootstepPlan:
@@ -53,17 +54,14 @@ def push_walk(impulse: float, direction_deg: float, stabilizer: str, generator: 
     return simulate_walk(standing_plan(), generator, settings=s)
 
 
-def largest_recovered(direction_deg: float, stabilizer: str, generator: str, bound: float):
-    """Bisection (module docstring): (largest recovered [N s], first failure's reason, walks)."""
-    lo, hi = 0.0, 2.0 * bound
-    tol = max(0.05 * bound, 0.05)
+def largest_recovered(
+    direction_deg: float, stabilizer: str, generator: str, bound: float, tol: float = 0.15
+):
+    """Bisection (module docstring): (largest recovered [N s], the lowest failure's reason,
+    walks). A walk that ends early (fall or IK stop) is a failure."""
+    lo, hi = 0.0, 1.2 * bound
     why, n = None, 0
-    res = push_walk(hi, direction_deg, stabilizer, generator)
-    n += 1
-    if not (res.fell or res.fall_reason):
-        return hi, "recovered at the bracket's top", n
-    why = res.fall_reason
-    while hi - lo > tol:
+    while hi - lo > tol * bound + 1e-12:
         mid = 0.5 * (lo + hi)
         res = push_walk(mid, direction_deg, stabilizer, generator)
         n += 1
@@ -80,6 +78,7 @@ def main(argv=None) -> None:
     ap.add_argument("--stabilizer", default="lipm_tracking")
     ap.add_argument("--generator", default="preview_control")
     ap.add_argument("--directions", type=float, nargs="+", default=list(DIRECTIONS))
+    ap.add_argument("--tol", type=float, default=0.15, help="bisection width / bound")
     ap.add_argument("--out", default=None)
     args = ap.parse_args(argv)
     from zmpbench.robots import get_robot
@@ -89,7 +88,7 @@ def main(argv=None) -> None:
     t0 = time.perf_counter()
     for d in args.directions:
         bound = standing_push_bound(robot, d)
-        got, why, n = largest_recovered(d, args.stabilizer, args.generator, bound)
+        got, why, n = largest_recovered(d, args.stabilizer, args.generator, bound, args.tol)
         rows.append((d, bound, got, why, n))
         print(f"{d:6.1f} deg: bound {bound:.2f} N s, recovered {got:.2f} ({100 * got / bound:.0f} %)"
               f", {n} walks; first failure: {why}", flush=True)  # fmt: skip
@@ -99,8 +98,8 @@ def main(argv=None) -> None:
         f"# Standing push recovery, `{args.stabilizer}` on `{args.generator}`\n",
         f"`python -m benchmarks.standing_push --stabilizer {args.stabilizer} --generator "
         f"{args.generator}`: push {1e3 * PUSH_S:.0f} ms at the pelvis at t = {PUSH_AT_S} s, "
-        f"recovered = no fall within {AFTER_S} s after it; bisection to 5 % of the bound or "
-        f"0.05 N s. {wall:.0f} s of wall time (one process).\n",
+        f"recovered = no fall within {AFTER_S} s after it; bisection in [0, 1.2 bound] to "
+        f"{100 * args.tol:.0f} % of the bound. {wall:.0f} s of wall time (one process).\n",
         "| direction [deg] | bound m·ω·d [N s] | recovered [N s] | share of bound [%] | "
         "first failure above |",
         "| --- | --- | --- | --- | --- |",

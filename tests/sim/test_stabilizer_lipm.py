@@ -165,3 +165,30 @@ def test_use_before_attach_is_refused():
         s.correct(0.0, np.zeros(3), None)
     with pytest.raises(ParameterError, match="bind"):
         s.attach(get_robot(), lambda t: np.zeros(3))
+
+
+class _TooFar(LipmTrackingStabilizer):
+    """Turns the right ankle's roll 30 degrees, past its +-24 degree range."""
+
+    name = "test_too_far_ankle"
+
+    def leg_offsets(self) -> np.ndarray:
+        out = np.zeros(12)
+        out[5] = math.radians(30.0)
+        return out
+
+
+@pytest.mark.slow
+def test_an_ankle_offset_past_the_joint_range_is_an_ik_stop():
+    """The loop checks the stabilizer's leg offsets against the joints' ranges: the walk ends
+    as a result (``ik: ...`` naming the joint), not with an exception or a silent clip."""
+    from zmpbench.sim import simulate_walk
+    from zmpbench.sim.stabilizer import register_stabilizer
+    from zmpbench.sim.walk import paper_plan
+
+    register_stabilizer(_TooFar)
+    s = WalkSettings().replace({"feedback.stabilizer": _TooFar.name, "timing.max_time": 0.2})
+    res = simulate_walk(paper_plan(n_steps=1), "convolution_sum", settings=s)
+    assert not res.completed and not res.fell
+    assert res.fall_reason.startswith("ik:")
+    assert "rleg_ankle_roll" in res.fall_reason and "stabilizer" in res.fall_reason
