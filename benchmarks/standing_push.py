@@ -105,7 +105,11 @@ def main(argv=None) -> None:
         "| --- | --- | --- | --- | --- |",
     ]
     for d, b, g, why, _ in rows:
-        lines.append(f"| {d:g} | {b:.2f} | {g:.2f} | {100 * g / b:.0f} | {why} |")
+        at_least = "≥ " if why is None else ""  # never failed: the bracket's top was not walked
+        why = why or "none in the bracket"
+        lines.append(
+            f"| {d:g} | {b:.2f} | {at_least}{g:.2f} | {at_least}{100 * g / b:.0f} | {why} |"
+        )
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text("\n".join(lines) + "\n")
     print(f"wrote {out}")
