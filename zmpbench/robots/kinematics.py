@@ -128,7 +128,131 @@ class LegKinematics:
         :class:`UnreachableError` if the ankle is farther from the hip than thigh + shank, if the
         knee would leave its range, if any angle leaves its joint range, or (as a final guard) if
         FK of the result does not reproduce the target to 1e-9.
+
+        The arithmetic is on Python floats (a 3x3 product in numpy costs ~1 us of call overhead,
+        and the walk solves two legs at every 5 ms knot): the same formulas, the same ``math``
+        functions and the same order of the sums as :meth:`leg_ik_reference`, and its numpy
+        products where BLAS rounds differently (tested equal bit for bit on the walks' targets).
         """
+        s = normalize_side(side)
+        t = np.asarray(pose, dtype=float)
+        if t.shape != (4, 4):
+            raise ValueError(f"pose must be a 4x4 matrix, got shape {t.shape}")
+        (a00, a01, a02, px), (a10, a11, a12, py), (a20, a21, a22, pz) = t[:3].tolist()
+        cols = ((a00, a10, a20), (a01, a11, a21), (a02, a12, a22))
+        for i in range(3):  # R^T R = I (atol 1e-9, rtol 1e-5 on the identity's entries)
+            for j in range(3):
+                e = cols[i][0] * cols[j][0] + cols[i][1] * cols[j][1] + cols[i][2] * cols[j][2]
+                want = 1.0 if i == j else 0.0
+                if not abs(e - want) <= 1e-9 + 1e-5 * want:
+                    raise ValueError("pose rotation is not a proper rotation matrix")
+        det = (
+            a00 * (a11 * a22 - a12 * a21)
+            - a01 * (a10 * a22 - a12 * a20)
+            + a02 * (a10 * a21 - a11 * a20)
+        )
+        if det < 0:
+            raise ValueError("pose rotation is not a proper rotation matrix")
+        h = self._ankle_to_sole
+        hip_y = -self._hip_y if s == "R" else self._hip_y
+        # hip seen from the ankle, in foot axes: R^T (hip - (p + R [0, 0, h]))
+        d0 = 0.0 - (px + a02 * h)
+        d1 = hip_y - (py + a12 * h)
+        d2 = 0.0 - (pz + a22 * h)
+        r0 = a00 * d0 + a10 * d1 + a20 * d2
+        r1 = a01 * d0 + a11 * d1 + a21 * d2
+        r2 = a02 * d0 + a12 * d1 + a22 * d2
+        c = math.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
+        a_len, b_len = self._thigh, self._shank
+        reach = a_len + b_len
+        if c > reach * (1.0 + REACH_TOL):
+            raise UnreachableError(
+                s, t, "reach", f"hip-ankle distance {c:.6f} m > thigh+shank {reach:.6f} m"
+            )
+        cos_knee = (c * c - a_len * a_len - b_len * b_len) / (2.0 * a_len * b_len)
+        cos_knee = min(1.0, cos_knee)  # round-off within REACH_TOL only
+        if cos_knee < -1.0:
+            raise UnreachableError(s, t, "knee", "hip-ankle distance too short")
+        q4 = math.acos(cos_knee)
+        lim = self._limits_rad[s]
+        if q4 > lim["knee"][1] + LIMIT_TOL_RAD:
+            raise UnreachableError(
+                s,
+                t,
+                "knee",
+                f"needs knee {math.degrees(q4):.3f} deg > {math.degrees(lim['knee'][1]):.1f} deg",
+            )
+        q6 = math.atan2(r1, r2)
+        if q6 > math.pi / 2:
+            q6 -= math.pi
+        elif q6 < -math.pi / 2:
+            q6 += math.pi
+        alpha = math.asin(max(-1.0, min(1.0, a_len * math.sin(math.pi - q4) / c))) if c > 0 else 0.0
+        q5 = -math.atan2(r0, math.copysign(math.hypot(r1, r2), r2)) - alpha
+        # the hip rotation by numpy's 3x3 products, as in the reference (a product written out
+        # in floats rounds differently from BLAS's in the last bit)
+        r_hip = t[:3, :3] @ rot_x(q6).T @ rot_y(q4 + q5).T
+        q1, q2, q3 = decompose_zxy(r_hip)
+        q = (q1, q2, q3, q4, q5, q6)
+        for k, suffix in enumerate(LEG_JOINT_SUFFIXES):
+            lo, hi = lim[suffix]
+            if not (lo - LIMIT_TOL_RAD <= q[k] <= hi + LIMIT_TOL_RAD):
+                name = leg_joint_names_for(s)[k]
+                raise UnreachableError(
+                    s,
+                    t,
+                    name,
+                    f"needs {math.degrees(q[k]):.3f} deg outside [{math.degrees(lo):.1f}, {math.degrees(hi):.1f}] deg",
+                )
+        if not self._fk_matches(hip_y, q, t):
+            raise UnreachableError(
+                s, t, "geometry", "no exact solution (FK of the IK result differs)"
+            )
+        return np.array(q)
+
+    def _fk_matches(self, hip_y: float, q: tuple[float, ...], t: np.ndarray) -> bool:
+        """Whether FK of ``q`` (floats, :meth:`leg_fk`'s chain) is ``t`` to 1e-9 (every entry)."""
+        c1, s1 = math.cos(q[0]), math.sin(q[0])
+        c2, s2 = math.cos(q[1]), math.sin(q[1])
+        c3, s3 = math.cos(q[2]), math.sin(q[2])
+        ck, sk = math.cos(q[2] + q[3]), math.sin(q[2] + q[3])
+        ca, sa = math.cos(q[2] + q[3] + q[4]), math.sin(q[2] + q[3] + q[4])
+        c6, s6 = math.cos(q[5]), math.sin(q[5])
+        # Rz Rx = [[c1, -s1 c2, s1 s2], [s1, c1 c2, -c1 s2], [0, s2, c2]]; a pitch b about y
+        # maps z to (sin b, 0, cos b) and x to (cos b, 0, -sin b) in the Rz Rx frame
+        zx = ((c1, -s1 * c2, s1 * s2), (s1, c1 * c2, -c1 * s2), (0.0, s2, c2))
+
+        def along(cb: float, sb: float, x: float, y: float, z: float) -> tuple:
+            # Rz Rx Ry(b) (x, y, z)
+            u, w = cb * x + sb * z, -sb * x + cb * z
+            return tuple(r[0] * u + r[1] * y + r[2] * w for r in zx)
+
+        th, sh, ah = self._thigh, self._shank, self._ankle_to_sole
+        down_t, down_s = along(c3, s3, 0.0, 0.0, -th), along(ck, sk, 0.0, 0.0, -sh)
+        fx = along(ca, sa, 1.0, 0.0, 0.0)
+        fy = along(ca, sa, 0.0, c6, s6)
+        fz = along(ca, sa, 0.0, -s6, c6)
+        p = (
+            down_t[0] + down_s[0] - ah * fz[0],
+            hip_y + down_t[1] + down_s[1] - ah * fz[1],
+            down_t[2] + down_s[2] - ah * fz[2],
+        )
+        got = ((fx[0], fy[0], fz[0], p[0]), (fx[1], fy[1], fz[1], p[1]),
+               (fx[2], fy[2], fz[2], p[2]))  # fmt: skip
+        want = t[:3].tolist()
+        tol = 1e-9
+        for i in range(3):
+            for j in range(4):
+                if not abs(got[i][j] - want[i][j]) <= tol:
+                    return False
+        bottom = t[3].tolist()
+        return bottom == [0.0, 0.0, 0.0, 1.0] or all(
+            abs(b - e) <= tol for b, e in zip(bottom, (0.0, 0.0, 0.0, 1.0), strict=True)
+        )
+
+    def leg_ik_reference(self, side: str, pose: np.ndarray) -> np.ndarray:
+        """:meth:`leg_ik` written with numpy 3x3 products (its first form): the reference the
+        float version is tested against (the same angles, bit for bit, on the walks' targets)."""
         s = normalize_side(side)
         t = np.asarray(pose, dtype=float)
         if t.shape != (4, 4):
