@@ -112,3 +112,30 @@ def test_a_turning_walk_from_a_plan_file_ends_where_the_plan_does():
     assert res.completed, res.fall_reason
     end = np.array([f.position[:2] for f in plan.footsteps[-2:]]).mean(axis=0)
     assert np.linalg.norm(res.sole_positions[-1].mean(axis=0)[:2] - end) < 0.02
+
+
+def test_sensor_zmp_after_the_loop_is_the_per_step_formula() -> None:
+    """The vectorised ZMP and contacts equal the per-step ``sum f p / sum f`` over loaded pads
+    (to round-off), NaN where no pad is loaded; a foot is in contact if one of its pads is."""
+    from zmpbench.sim.estimation import CONTACT_THRESHOLD_N
+    from zmpbench.sim.loop import sensor_zmp
+
+    rng = np.random.default_rng(3)
+    n = 500
+    forces = rng.uniform(0.0, 20.0, (n, 8)) * (rng.uniform(size=(n, 8)) < 0.6)
+    forces[0] = 0.0  # no contact
+    forces[1] = CONTACT_THRESHOLD_N  # at the threshold: not loaded
+    forces[2, :4] = 0.0  # only the right foot
+    positions = rng.normal(0.0, 0.1, (n, 8, 3))
+    zmp, contact = np.full((n, 2), np.nan), np.zeros((n, 2), dtype=bool)
+    sensor_zmp(forces, positions, zmp, contact)
+    for k in range(n):
+        loaded = forces[k] > CONTACT_THRESHOLD_N
+        assert contact[k, 0] == loaded[:4].any() and contact[k, 1] == loaded[4:].any()
+        if not loaded.any():
+            assert np.isnan(zmp[k]).all()
+            continue
+        f = forces[k][loaded]
+        want = f @ positions[k][loaded, :2] / f.sum()
+        np.testing.assert_allclose(zmp[k], want, rtol=1e-14, atol=1e-16)
+    assert np.isnan(zmp[:2]).all() and not contact[2, 0] and contact[2, 1]

@@ -186,6 +186,27 @@ class OnlineTargets:
         return q0 + (q1 - q0) * u, (q1 - q0) / ik_dt
 
 
+def sensor_zmp(
+    forces: np.ndarray, positions: np.ndarray, zmp: np.ndarray, contact: np.ndarray
+) -> None:
+    """The sensor ZMP ``sum f_i p_i / sum f_i`` over the pads loaded above
+    :data:`~zmpbench.sim.estimation.CONTACT_THRESHOLD_N` (NaN where none is) into ``zmp``
+    (n, 2), and each foot's contact (any of its pads loaded; left pads first) into ``contact``
+    (n, 2), from the pad forces (n, 8) and contact points (n, 8, 3) of the steps.
+
+    Vectorised over the steps (the loop used to do it per step: ~10 numpy calls each); equal
+    to the per-step sums to round-off (a BLAS product and numpy's pairwise sum add in another
+    order), and nothing during the walk reads it.
+    """
+    loaded = forces > CONTACT_THRESHOLD_N
+    half = forces.shape[1] // 2
+    contact[:, 0], contact[:, 1] = loaded[:, :half].any(axis=1), loaded[:, half:].any(axis=1)
+    w = np.where(loaded, forces, 0.0)
+    total = w.sum(axis=1)
+    some = loaded.any(axis=1)
+    zmp[some] = np.einsum("np,npi->ni", w[some], positions[some, :, :2]) / total[some, None]
+
+
 @dataclass
 class LoopRecord:
     """What :func:`run_loop` recorded, one row per physics step (see :class:`WalkResult`)."""
@@ -272,7 +293,6 @@ def run_loop(
     def stabilize(t: float, c: np.ndarray) -> np.ndarray:
         return stabilizer.correct(t, c, estimate)
 
-    half = n_pads // 2
     for k in range(n):
         t_start = k * dt
         if k % every == 0:
@@ -313,13 +333,9 @@ def run_loop(
         meas = world.read()
         forces = sensed_forces(meas.pad_forces, noise, bias, rng)
         meas.pad_forces = forces  # what the estimator reads too
-        loaded = forces > CONTACT_THRESHOLD_N
-        if loaded.any():
-            zmp[k] = forces[loaded] @ meas.pad_positions[loaded, :2] / forces[loaded].sum()
         com[k] = meas.com
-        pad_f[k] = forces
+        pad_f[k] = forces  # the ZMP and the contacts from these, after the loop
         pad_p[k] = meas.pad_positions
-        contact[k, 0], contact[k, 1] = loaded[:half].any(), loaded[half:].any()
         soles[k] = meas.sole_positions
         qa[k] = meas.joint_angles
         tau[k] = meas.joint_torques
@@ -330,8 +346,9 @@ def run_loop(
         if terrain is not None and k % 10 == 0:
             gz = float(terrain.height(base_pos[0], base_pos[1]))
             ground_z = gz if math.isfinite(gz) else ground_z
-        if base_pos[2] - ground_z < z_min:
-            why = f"pelvis height {base_pos[2] - ground_z:.3f} m above the ground < {z_min:.3f} m"
+        height = float(base_pos[2]) - ground_z
+        if height < z_min:
+            why = f"pelvis height {height:.3f} m above the ground < {z_min:.3f} m"
         elif up < cos_tilt:
             why = f"pelvis tilt {math.degrees(math.acos(max(-1.0, up))):.1f} deg > {fall.max_tilt_deg:g} deg"
         elif meas.illegal_contact is not None and fall.foot_contacts_only:
@@ -339,6 +356,7 @@ def run_loop(
         if why is not None:
             fell, t_fall, reason, k_done = True, float(t_k), why, k + 1
             break
+    sensor_zmp(pad_f[:k_done], pad_p[:k_done], zmp[:k_done], contact[:k_done])
     return LoopRecord(
         times=times, zmp=zmp, com=com, com_target=com_target, joint_angles=qa,
         joint_torques=tau, contact=contact, pad_forces=pad_f, pad_positions=pad_p, sole_positions=soles,

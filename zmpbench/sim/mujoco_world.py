@@ -137,6 +137,11 @@ class MuJoCoWorld(World):
             raise RuntimeError("hinge joints are not contiguous after the free joint")
         self._qpos = self.data.qpos[7 : 7 + nj]
         self._qvel = self.data.qvel[6 : 6 + nj]
+        # views of the fixed-size arrays read at every step (an attribute of MjData is a new
+        # array object at each access)
+        d = self.data
+        self._qpos_all, self._xpos, self._xipos = d.qpos, d.xpos, d.xipos
+        self._subtree_com, self._xmat = d.subtree_com, d.xmat
         self._eq_col = m.eq_data[:, 0]
         self._mj_step = mujoco.mj_step
         self._eq_type = int(mujoco.mjtConstraint.mjCNSTR_EQUALITY)
@@ -166,6 +171,7 @@ class MuJoCoWorld(World):
         if self._ground.any() and np.flatnonzero(self._ground).max() > np.argmin(self._ground):
             raise RuntimeError("ground geoms are not numbered before the robot's")
         self._names = [m.body(int(m.geom_bodyid[g])).name for g in range(m.ngeom)]
+        self._slot_list, self._allowed_list = self._slot.tolist(), self._allowed.tolist()
         # the sensors in the sole frame (box sole)
         poses = robot.link_poses(robot.standing_pose())
         self._sensor_xy = []
@@ -268,9 +274,12 @@ class MuJoCoWorld(World):
         )
         np.multiply(self._qd_target, self._lead, out=target)
         target += self._q_target
+        lo, hi = -reach, reach
+        maximum, minimum = np.maximum, np.minimum
         for _ in range(n):
             np.subtract(target, q, out=err)
-            np.clip(err, -reach, reach, out=err)
+            maximum(err, lo, out=err)  # np.clip(err, lo, hi), without its Python wrapper
+            minimum(err, hi, out=err)
             np.add(q, err, out=eq_col)
             if self._saturated:
                 self._release()
@@ -284,7 +293,7 @@ class MuJoCoWorld(World):
                 self._servo_torques()
             else:  # every servo engaged: their rows come first, in joint order
                 self._tau[:] = d.efc_force[:nj]
-            if self._tau.max() > tau_max or self._tau.min() < -tau_max:
+            if maximum.reduce(self._tau) > tau_max or minimum.reduce(self._tau) < -tau_max:
                 over = np.abs(self._tau) > tau_max
                 self._sat[over] = np.sign(self._tau[over])
                 d.eq_active[over] = 0
@@ -321,17 +330,30 @@ class MuJoCoWorld(World):
         d = self.data
         illegal = None
         ncon = d.ncon
+        n_pads = self._n_pads
         if ncon:
             con = d.contact
-            geom = con.geom[:ncon]
-            fn = d.efc_force[con.efc_address[:ncon]]
-            robot_geom = geom.max(axis=1)  # the ground's geoms come first (world body)
+            geom = con.geom
+            efc = d.efc_force
             if self.sole == "pads":
-                slot = self._slot[robot_geom]
-                on = slot >= 0
-                forces = np.bincount(slot[on], weights=fn[on], minlength=self._n_pads)
+                # the pads' forces summed in contact order (what np.bincount adds), in floats:
+                # a dozen contacts cost less in Python than numpy's per-call overhead
+                slot, allowed, names = self._slot_list, self._allowed_list, self._names
+                fn = efc[con.efc_address[:ncon]].tolist()
+                pads = [0.0] * n_pads
+                for (g0, g1), f in zip(geom[:ncon].tolist(), fn, strict=True):
+                    g = g0 if g0 > g1 else g1  # the ground's geoms come first (world body)
+                    k = slot[g]
+                    if k >= 0:
+                        pads[k] += f
+                    if illegal is None and not allowed[g]:
+                        illegal = names[g]
+                forces = np.array(pads)
             else:
-                forces = np.zeros(self._n_pads)
+                geom = geom[:ncon]
+                fn = efc[con.efc_address[:ncon]]
+                robot_geom = geom.max(axis=1)  # the ground's geoms come first (world body)
+                forces = np.zeros(n_pads)
                 foot = self._foot[robot_geom]
                 for k in range(2):
                     sel = foot == k
@@ -341,16 +363,16 @@ class MuJoCoWorld(World):
                         forces[4 * k : 4 * k + 4] = split_to_sensors(
                             local[:, :2], fn[sel], self._sensor_xy[k]
                         )
-            allowed = self._allowed[robot_geom]
-            if not allowed.all():
-                illegal = self._names[int(robot_geom[np.argmin(allowed)])]
+                allowed = self._allowed[robot_geom]
+                if not allowed.all():
+                    illegal = self._names[int(robot_geom[np.argmin(allowed)])]
         else:
-            forces = np.zeros(self._n_pads)
-        w, x, y, z = d.qpos[3:7].tolist()
-        xpos = d.xpos
+            forces = np.zeros(n_pads)
+        w, x, y, z = self._qpos_all[3:7].tolist()
+        xpos = self._xpos
         return Measurement(
             forces, xpos[self._pad_bodies], xpos[self._sole_bodies],
-            d.subtree_com[self.root].copy(), d.xipos[self.root].copy(), (x, y, z, w),
+            self._subtree_com[self.root].copy(), self._xipos[self.root].copy(), (x, y, z, w),
             self._qpos.copy(), self._qvel.copy(), self._tau.copy(), illegal,
         )  # fmt: skip
 

@@ -23,6 +23,7 @@ versions of the engine and the libraries (:attr:`WalkResult.versions`).
 
 from __future__ import annotations
 
+import functools
 import math
 import platform
 import time
@@ -337,7 +338,13 @@ def simulate_walk(
 
 
 def versions(engine: str = "pybullet") -> dict[str, str]:
-    """The versions of Python, zmpbench, the engine and the numerical libraries."""
+    """The versions of Python, zmpbench, the engine and the numerical libraries (a new dict)."""
+    return dict(_versions(engine))
+
+
+@functools.cache
+def _versions(engine: str) -> dict[str, str]:
+    """:func:`versions`, read once per process (the package metadata costs ~0.15 s a walk)."""
     out = {"python": platform.python_version()}
     for dist in ("zmpbench", engine, "numpy", "scipy", "control", "osqp", "qpsolvers"):
         try:
