@@ -47,6 +47,8 @@ def _refuse_non_number(value: Any) -> bool:
 
 def as_float(name: str, value: Any, error: type[ValidationError] = ValidationError) -> float:
     """``value`` as a finite float, or ``error`` naming it."""
+    if type(value) is float and math.isfinite(value):  # the common case, without the checks
+        return value
     if _refuse_non_number(value):
         raise error(name, value, "a finite number")
     try:
@@ -147,6 +149,13 @@ def finite_vector(
 ) -> tuple[float, ...]:
     """``value`` as a tuple of ``size`` finite floats (each within +-``bound`` if given), or
     ``error``."""
+    if (
+        type(value) is tuple
+        and len(value) == size
+        and all(type(v) is float and math.isfinite(v) for v in value)
+        and (bound is None or all(abs(v) <= bound for v in value))
+    ):  # already what it returns (a plan's footsteps, copied by dataclasses.replace)
+        return value
     accepted = f"{size} finite numbers" + (f" within +-{bound:g}" if bound is not None else "")
     arr = numbers_array(name, value, accepted, error)
     if arr.ndim != 1 or arr.size != size:
