@@ -129,6 +129,7 @@ ENGINE_ROWS: tuple[tuple[str, dict], ...] = (
     ("mujoco, pads, Webots k/c, 1 ms", {"engine": "mujoco", **_SOFT}),
     ("mujoco, box, Webots k/c, 1 ms", {"engine": "mujoco", "contact.sole": "box", **_SOFT}),
     ("mujoco, pads, stiff, 1 ms, servo 250 1/s", {"engine": "mujoco", "servo.bandwidth": 250.0}),
+    ("mujoco, pads, stiff, 1.25 ms", {"engine": "mujoco", "timing.physics_dt": 0.00125}),
     ("mujoco, pads, stiff, 2 ms, servo 250 1/s",
      {"engine": "mujoco", "timing.physics_dt": 0.002, "timing.ik_dt": 0.004,
       "servo.bandwidth": 250.0}),
@@ -178,11 +179,12 @@ def engine_table(generator: str, repeat: int) -> list[str]:
         "times are inflated by the load, CPU times less so).",
         "",
         "| engine, sole, contact, step | completed | RTF wall | RTF CPU | passive step (bare / "
-        "world) | walk per step | ZMP in sole (SS) | max jerk |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- |",
+        "world) | walk per step | ZMP in sole (SS) | max jerk | load (1 min) |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for label, changes in ENGINE_ROWS:
         s = WalkSettings().replace(changes)
+        row_load = os.getloadavg()[0]
         runs, cpus = [], []
         for _ in range(repeat + 1):
             c0 = time.process_time()
@@ -200,7 +202,7 @@ def engine_table(generator: str, repeat: int) -> list[str]:
         lines.append(
             f"| {label} | {res.completed} ({res.steps_completed} steps) | "
             f"{res.duration / wall:.2f} | {res.duration / cpu:.2f} | {bare:.0f} / {world:.0f} us | "
-            f"{per_step:.0f} us | {100 * share:.2f} % | {jerk:.1f} m/s^3 |"
+            f"{per_step:.0f} us | {100 * share:.2f} % | {jerk:.1f} m/s^3 | {row_load:.2f} |"
         )
     return lines + [""]
 
