@@ -52,21 +52,41 @@ class DaqpQP:
         self.params, self.P = params, P
         self.lower = np.full(n_rows, -DAQP_INF)
         self.model: Any = None
+        self.G: np.ndarray | None = None  # the rows of this walk's QP
+        self._held: dict[str, Any] = {"rows": None}  # the rows the (shared) workspace holds
+
+    def __deepcopy__(self, memo: dict) -> DaqpQP:
+        """A copy for a saved walk (``zmpbench.sim.walk_loop``) shares DAQP's workspace (it
+        cannot be copied): every solve gives DAQP its start active set (``sense``, the
+        caller's), and a copy whose rows differ from those the workspace holds gives its own,
+        so a restored walk solves what the uninterrupted one solved."""
+        out = DaqpQP.__new__(DaqpQP)
+        out.params, out.P, out.lower, out.model = self.params, self.P, self.lower, self.model
+        out.G = None if self.G is None else self.G.copy()
+        out._held = self._held
+        memo[id(self)] = out
+        return out
 
     def solve(
         self, time: float, q: np.ndarray, G: np.ndarray | None, ub: np.ndarray, sense: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray]:
         """Primal and dual solution; ``G`` None keeps the rows, ``sense`` the starting active
         set (1 active, 0 not). Failure: :class:`SolverError` at ``time`` [s]."""
+        if G is not None:
+            self.G = G
+        held = self._held["rows"]
+        if G is None and held is not None and not np.array_equal(held, self.G):
+            G = self.G  # a restored copy: its rows, not the workspace's
         if self.model is None:
             self.model = daqp.Model()
             self.model.settings = {
                 "primal_tol": self.params.eps_abs / 100,
                 "iter_limit": self.params.max_iter,
             }
-            flag, _ = self.model.setup(self.P, q, G, ub, self.lower, sense)
+            flag, _ = self.model.setup(self.P, q, self.G, ub, self.lower, sense)
         else:
             flag = self.model.update(f=q, A=G, bupper=ub, sense=sense)
+        self._held["rows"] = self.G
         if flag >= 0:
             x, _, flag, info = self.model.solve()
         if flag < 1:
@@ -88,7 +108,6 @@ class _DenseQP(PolygonQP):
         self.Grt[:, -1] += s.Gt
         self.Gu = s.Gu[:, None] if np.any(s.Gu) else None
         self.ub = np.empty(self.n_rows)
-        self.ub2 = self.ub.reshape(-1, R)
         if self.fixed:  # bounds of sample j's polygon, and the free response on the rows
             self.Bs = self.polyb[self.support]  # (samples + N m + 1, R)
             S = len(self.offsets)
@@ -109,7 +128,8 @@ class _DenseQP(PolygonQP):
         N, R = self.N, self.R
         if self.fixed:  # = condensed_bounds, the products regrouped: (S R, 6) @ (6,)
             free = (self.Mb @ X.ravel()).reshape(self.S, R)
-            np.subtract(self.Bs[k + self.offsets], free, out=self.ub2)
+            # a view made here, not kept: a copied walk (deepcopy) keeps no view of ub
+            np.subtract(self.Bs[k + self.offsets], free, out=self.ub.reshape(-1, R))
             new_rows = self.G is None
             if new_rows:
                 self.G = self.condensed_rows(None)

@@ -32,13 +32,10 @@ from typing import Any
 
 import numpy as np
 
-from zmpbench.errors import CapabilityError, ParameterError, SolverError
+from zmpbench.errors import CapabilityError, ParameterError
 from zmpbench.frames import Frame
 from zmpbench.registry import CoMState
-from zmpbench.robots import UnreachableError
 from zmpbench.sim.controller import reference_in_frame
-from zmpbench.sim.disturbances import TargetDelay, active_push_force, sensed_forces
-from zmpbench.sim.estimation import CONTACT_THRESHOLD_N
 from zmpbench.sim.settings import WalkSettings
 
 
@@ -224,125 +221,11 @@ def run_loop(
     """Run ``n`` physics steps of the loop (module docstring); the world is already reset.
     ``pushes``: the :class:`~zmpbench.sim.settings.Push` list to apply (default the settings'
     ``disturbances.pushes``; :func:`~zmpbench.sim.simulate_walk` adds the converted impulses)."""
-    dt = settings.timing.physics_dt
-    times = (np.arange(n) + 1) * dt
-    replan = settings.feedback.mode == "replan"
-    online = replan or not stabilizer.is_identity
-    targets = OnlineTargets(ctrl, replan) if online else None
-    if online:
-        q_t = qd_t = None
-    else:
-        q_t, qd_t = ctrl.leg_targets(times)
-    com_target = ctrl.com_spline(np.clip(times, 0.0, ctrl.reference.times[-1]))
-    n_joints = len(world.joint_names)
-    zmp = np.full((n, 2), np.nan)
-    com = np.zeros((n, 3))
-    qa = np.zeros((n, n_joints))
-    tau = np.zeros((n, n_joints))
-    contact = np.zeros((n, 2), dtype=bool)
-    n_pads = 2 * len(ctrl.robot.sole.pad_names)
-    pad_f = np.zeros((n, n_pads))
-    pad_p = np.zeros((n, n_pads, 3))
-    soles = np.zeros((n, 2, 3))
-    fall = settings.fall
-    dist = settings.disturbances
-    noise = dist.sensor_noise_n
-    pushes = dist.pushes if pushes is None else tuple(pushes)
-    delay = TargetDelay(dist.servo_latency_ticks)
-    bias = dist.pad_bias(n_pads)
-    every = settings.timing.control_every
-    gen_every = int(round(ctrl.generator_dt / dt))
-    period = targets.period if replan else 1
-    base0 = world.read()
-    z0 = float(base0.base_position[2]) - ground_height
-    z_min = fall.min_height_ratio * z0
-    ground_z = 0.0
-    cos_tilt = math.cos(math.radians(fall.max_tilt_deg))
-    fell, t_fall, reason, k_done = False, None, None, n
-    meas = base0
-    estimate = None
-    estimates: list = []
-    stab_estimate = online and stabilizer.needs_estimate
-    needs_estimate = replan or stab_estimate
-    # re-planning reads the estimate at the IK period and each generator tick; a stabilizer at the
-    # step whose IK knot it corrects (the next knot is solved when t enters a knot interval); the
-    # estimator's model CoM costs ~1 ms, and the velocity filter needs no more
-    ik_every = settings.timing.ik_every
+    from zmpbench.sim.walk_loop import WalkLoop
 
-    def stabilize(t: float, c: np.ndarray) -> np.ndarray:
-        return stabilizer.correct(t, c, estimate)
-
-    half = n_pads // 2
-    for k in range(n):
-        t_start = k * dt
-        if k % every == 0:
-            if needs_estimate and (
-                (replan and (k % ik_every == 0 or k % gen_every == 0))
-                or (stab_estimate and (k + 1) % ik_every == 0)
-            ):
-                estimate = estimator.update(t_start, meas, world)
-            if online:
-                if replan and k % gen_every == 0:
-                    j = int(round(t_start / ctrl.generator_dt))
-                    if j % period == 0 and j < targets.n:
-                        try:
-                            targets.replan(j, estimate)
-                        except (SolverError, UnreachableError) as exc:
-                            t_fall, reason, k_done = float(t_start), f"generator: {exc}", k
-                            break
-                        if len(estimates) < 100000:
-                            estimates.append(estimate)
-                try:
-                    qk, qdk = targets.targets(float(times[k]), stabilize)
-                except UnreachableError as exc:
-                    t_fall, reason, k_done = float(t_start), f"ik: {exc}", k
-                    break
-                com_target[k] = targets.com_at(float(times[k]))
-            else:
-                qk, qdk = q_t[k], qd_t[k]
-            world.set_leg_targets(*delay(qk, qdk))
-        elif online:
-            com_target[k] = targets.com_at(float(times[k]))
-        t_k = times[k]
-        force = active_push_force(pushes, t_k - dt) if pushes else None
-        if force is not None:
-            world.apply_push(tuple(force))
-        world.step()
-        if on_step is not None:
-            on_step(float(t_k), world)
-        meas = world.read()
-        forces = sensed_forces(meas.pad_forces, noise, bias, rng)
-        meas.pad_forces = forces  # what the estimator reads too
-        loaded = forces > CONTACT_THRESHOLD_N
-        if loaded.any():
-            zmp[k] = forces[loaded] @ meas.pad_positions[loaded, :2] / forces[loaded].sum()
-        com[k] = meas.com
-        pad_f[k] = forces
-        pad_p[k] = meas.pad_positions
-        contact[k, 0], contact[k, 1] = loaded[:half].any(), loaded[half:].any()
-        soles[k] = meas.sole_positions
-        qa[k] = meas.joint_angles
-        tau[k] = meas.joint_torques
-        base_pos = meas.base_position
-        x, y, _, _ = meas.base_orientation
-        up = 1.0 - 2.0 * (x * x + y * y)
-        why = None
-        if terrain is not None and k % 10 == 0:
-            gz = float(terrain.height(base_pos[0], base_pos[1]))
-            ground_z = gz if math.isfinite(gz) else ground_z
-        if base_pos[2] - ground_z < z_min:
-            why = f"pelvis height {base_pos[2] - ground_z:.3f} m above the ground < {z_min:.3f} m"
-        elif up < cos_tilt:
-            why = f"pelvis tilt {math.degrees(math.acos(max(-1.0, up))):.1f} deg > {fall.max_tilt_deg:g} deg"
-        elif meas.illegal_contact is not None and fall.foot_contacts_only:
-            why = f"link {meas.illegal_contact} touches the ground"
-        if why is not None:
-            fell, t_fall, reason, k_done = True, float(t_k), why, k + 1
-            break
-    return LoopRecord(
-        times=times, zmp=zmp, com=com, com_target=com_target, joint_angles=qa,
-        joint_torques=tau, contact=contact, pad_forces=pad_f, pad_positions=pad_p, sole_positions=soles,
-        fell=fell,
-        time_of_fall=t_fall, fall_reason=reason, steps_done=k_done,
-        replans=targets.replans if targets is not None else 0, estimates=estimates,
+    loop = WalkLoop(
+        ctrl, world, settings, n, estimator, stabilizer, rng, terrain=terrain, on_step=on_step,
+        ground_height=ground_height, pushes=pushes,
     )  # fmt: skip
+    loop.advance()
+    return loop.record()

@@ -26,6 +26,7 @@ positions by :func:`zmpbench.sim.sole_sensors.split_to_sensors`.
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Mapping
 from typing import Any
 
@@ -48,6 +49,10 @@ SIDES = ("L", "R")  # the order of pads and soles in a Measurement: left foot, t
 WEBOTS_SERVO_P = 10.0
 SOLES = ("pads", "box")
 SERVO_MODELS = ("stiff", "webots")
+
+
+#: The servo state :meth:`MuJoCoWorld.save_state` keeps beside ``MjData``.
+_SERVO_STATE = ("_q_target", "_qd_target", "_push", "_sat", "_saturated", "_tau", "steps")
 
 
 class MuJoCoWorld(World):
@@ -360,6 +365,27 @@ class MuJoCoWorld(World):
         mujoco.mju_quat2Mat(r, d.qpos[3:7])
         r = r.reshape(3, 3)
         return r, r @ d.qvel[3:6]
+
+    def save_state(self) -> dict[str, Any]:
+        """A copy of ``MjData`` (``mj_copyData``), of the servo targets in the model's equality
+        data, and of this class's servo state (targets, saturation, torques, pending push)."""
+        data = mujoco.MjData(self.model)
+        mujoco.mj_copyData(data, self.model, self.data)
+        py = {k: copy.deepcopy(getattr(self, k)) for k in _SERVO_STATE}
+        return {"owner": id(self), "data": data, "eq_data": self.model.eq_data.copy(), **py}
+
+    def restore_state(self, token: Any) -> None:
+        if not (isinstance(token, dict) and token.get("owner") == id(self)):
+            raise ParameterError("token", token, "a token of save_state() on this world")
+        mujoco.mj_copyData(self.data, self.model, token["data"])  # in place: views stay valid
+        self.model.eq_data[...] = token["eq_data"]
+        for k in _SERVO_STATE:
+            value = token[k]
+            current = getattr(self, k)
+            if isinstance(current, np.ndarray) and isinstance(value, np.ndarray):
+                current[...] = value  # in place, as the step's local aliases expect
+            else:
+                setattr(self, k, copy.deepcopy(value))
 
     def close(self) -> None:
         if self._viewer is not None:

@@ -386,6 +386,18 @@ class PyBulletWorld(World):
         r = pose_matrix((0.0, 0.0, 0.0), quat) @ np.linalg.inv(self._base_local_inertial)
         return r[:3, :3], np.asarray(omega, dtype=float)
 
+    def save_state(self) -> tuple[int, int, int]:
+        """``p.saveState`` (bodies, velocities, contact points for the solver's warm start) with
+        the step count. The motors' targets are not in it: the loop sets the legs' at every
+        control tick, and the others keep the targets of :meth:`reset_pose`."""
+        return (id(self), self.client.saveState(), self.steps)
+
+    def restore_state(self, token: Any) -> None:
+        if not (isinstance(token, tuple) and len(token) == 3 and token[0] == id(self)):
+            raise ParameterError("token", token, "a token of save_state() on this world")
+        self.client.restoreState(stateId=token[1])
+        self.steps = token[2]
+
     def close(self) -> None:
         if getattr(self, "client", None) is not None:
             try:

@@ -3,7 +3,8 @@
 The walking controller and the loop never call an engine themselves: they place the robot
 (:meth:`World.reset_pose`), set the leg servos' targets (:meth:`World.set_leg_targets`), push the
 pelvis (:meth:`World.apply_push`), step the physics (:meth:`World.step`) and read one
-:class:`Measurement` after each step (:meth:`World.read`). A second engine implements the same
+:class:`Measurement` after each step (:meth:`World.read`); :meth:`World.save_state` and
+:meth:`World.restore_state` let a walk resume from a saved state (:mod:`zmpbench.sim.walk_loop`). A second engine implements the same
 few methods (:mod:`zmpbench.sim.pybullet_world` is the first).
 """
 
@@ -140,6 +141,18 @@ class World(ABC):
     @abstractmethod
     def imu(self) -> tuple[np.ndarray, np.ndarray]:
         """The pelvis link's orientation (3, 3) and angular velocity (3,) [rad/s], world frame."""
+
+    @abstractmethod
+    def save_state(self) -> Any:
+        """A token of the engine's whole state now (bodies, velocities, contacts, servo targets
+        and internal servo state), for :meth:`restore_state`; cheap enough to take once per
+        walk. Tokens stay valid until :meth:`close`."""
+
+    @abstractmethod
+    def restore_state(self, token: Any) -> None:
+        """Put the engine back in the state of ``token`` (from :meth:`save_state` on this
+        world; it can be restored again): the steps after it give the same numbers, bit for
+        bit, as after the save. A token of another world is a ParameterError."""
 
     @abstractmethod
     def close(self) -> None:

@@ -1,0 +1,246 @@
+"""The control loop as an object that can stop, be saved and resume (:class:`WalkLoop`).
+
+:func:`zmpbench.sim.loop.run_loop` is ``WalkLoop(...).advance()`` then ``.record()``: the same
+steps in the same order (:mod:`zmpbench.sim.loop` describes them). Holding the loop's state in an
+object lets a caller stop it at a physics step (:meth:`WalkLoop.advance` with ``until``), take a
+:class:`LoopSnapshot` (:meth:`WalkLoop.snapshot`: the engine's state by
+:meth:`~zmpbench.sim.world.World.save_state` and a deep copy of everything the loop changes: the
+records so far, the re-planning sessions, the estimator's filter, the stabilizer's state, the
+servo delay line, the noise generator, the last measurement and estimate), and go back to it as
+often as it likes (:meth:`WalkLoop.restore`), changing the pushes in between
+(:attr:`WalkLoop.pushes`). The robustness study (``analysis.robustness``) starts every bisection
+walk from a state saved just before the push this way. A resumed walk gives the numbers of the
+uninterrupted one bit for bit (``tests/sim/test_snapshot.py``, both engines).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from zmpbench.errors import ParameterError, SolverError
+from zmpbench.robots import UnreachableError
+from zmpbench.sim.disturbances import TargetDelay, active_push_force, sensed_forces
+from zmpbench.sim.estimation import CONTACT_THRESHOLD_N
+
+#: What :meth:`WalkLoop.snapshot` deep-copies (everything the loop changes but the engine).
+_STATE = (
+    "k", "zmp", "com", "com_target", "qa", "tau", "contact", "pad_f", "pad_p", "soles",
+    "ground_z", "fell", "t_fall", "reason", "k_done", "meas", "estimate", "estimates",
+    "targets", "estimator", "stabilizer", "delay", "rng",
+)  # fmt: skip
+
+
+@dataclass(frozen=True)
+class LoopSnapshot:
+    """A saved loop (:meth:`WalkLoop.snapshot`): restore it with :meth:`WalkLoop.restore` on the
+    loop (and world) that made it, any number of times.
+
+    Attributes:
+        k: the physics steps done when it was taken. t: their time [s].
+        world_token: the engine's saved state. state: the loop's own (a private deep copy).
+    """
+
+    k: int
+    t: float
+    world_token: Any
+    state: dict
+    owner: int
+
+
+class WalkLoop:
+    """The loop of :func:`~zmpbench.sim.loop.run_loop` over ``n`` physics steps (arguments as
+    there); the world is already reset. Call :meth:`advance`, then :meth:`record`."""
+
+    def __init__(
+        self, ctrl: Any, world: Any, settings: Any, n: int, estimator: Any, stabilizer: Any,
+        rng: np.random.Generator, terrain: Any = None,
+        on_step: Callable[[float, Any], None] | None = None, ground_height: float = 0.0,
+        pushes: tuple | None = None,
+    ) -> None:  # fmt: skip
+        from zmpbench.sim.loop import OnlineTargets
+
+        self.ctrl, self.world, self.settings, self.n = ctrl, world, settings, n
+        self.estimator, self.stabilizer, self.rng = estimator, stabilizer, rng
+        self.terrain, self.on_step = terrain, on_step
+        self.dt = dt = settings.timing.physics_dt
+        self.times = (np.arange(n) + 1) * dt
+        self.replan = replan = settings.feedback.mode == "replan"
+        self.online = online = replan or not stabilizer.is_identity
+        self.targets = OnlineTargets(ctrl, replan) if online else None
+        self.q_t = self.qd_t = None
+        if not online:
+            self.q_t, self.qd_t = ctrl.leg_targets(self.times)
+        self.com_target = ctrl.com_spline(np.clip(self.times, 0.0, ctrl.reference.times[-1]))
+        n_joints = len(world.joint_names)
+        self.zmp = np.full((n, 2), np.nan)
+        self.com = np.zeros((n, 3))
+        self.qa = np.zeros((n, n_joints))
+        self.tau = np.zeros((n, n_joints))
+        self.contact = np.zeros((n, 2), dtype=bool)
+        self.n_pads = n_pads = 2 * len(ctrl.robot.sole.pad_names)
+        self.pad_f = np.zeros((n, n_pads))
+        self.pad_p = np.zeros((n, n_pads, 3))
+        self.soles = np.zeros((n, 2, 3))
+        dist = settings.disturbances
+        self.noise = dist.sensor_noise_n
+        self.pushes = dist.pushes if pushes is None else tuple(pushes)
+        self.delay = TargetDelay(dist.servo_latency_ticks)
+        self.bias = dist.pad_bias(n_pads)
+        self.every = settings.timing.control_every
+        self.gen_every = int(round(ctrl.generator_dt / dt))
+        self.period = self.targets.period if replan else 1
+        base0 = world.read()
+        fall = settings.fall
+        self.z_min = fall.min_height_ratio * (float(base0.base_position[2]) - ground_height)
+        self.ground_z = 0.0
+        self.cos_tilt = math.cos(math.radians(fall.max_tilt_deg))
+        self.fell, self.t_fall, self.reason, self.k_done = False, None, None, n
+        self.meas = base0
+        self.estimate = None
+        self.estimates: list = []
+        self.stab_estimate = online and stabilizer.needs_estimate
+        self.needs_estimate = replan or self.stab_estimate
+        # re-planning reads the estimate at the IK period and each generator tick; a stabilizer
+        # at the step whose IK knot it corrects (the next knot is solved when t enters a knot
+        # interval); the estimator's model CoM costs ~1 ms, and the velocity filter needs no more
+        self.ik_every = settings.timing.ik_every
+        self.k = 0
+
+    @property
+    def ended(self) -> bool:
+        """All ``n`` steps done, or the walk ended early (fall, IK, generator)."""
+        return self.k >= self.n or self.reason is not None
+
+    def _stabilize(self, t: float, c: np.ndarray) -> np.ndarray:
+        return self.stabilizer.correct(t, c, self.estimate)
+
+    def advance(self, until: int | None = None) -> None:
+        """Run physics steps ``k`` from :attr:`k` up to (not including) ``until`` (default
+        ``n``), or until the walk ends."""
+        stop = self.n if until is None else min(int(until), self.n)
+        if stop < self.k:
+            raise ParameterError("until", until, f"a step at or after the current one, {self.k}")
+        ctrl, world, targets, times = self.ctrl, self.world, self.targets, self.times
+        dt, every, gen_every, ik_every = self.dt, self.every, self.gen_every, self.ik_every
+        replan, online, fall = self.replan, self.online, self.settings.fall
+        needs_estimate, stab_estimate = self.needs_estimate, self.stab_estimate
+        estimator, delay, rng, pushes = self.estimator, self.delay, self.rng, self.pushes
+        com_target, terrain, on_step = self.com_target, self.terrain, self.on_step
+        half = self.n_pads // 2
+        meas, ground_z = self.meas, self.ground_z
+        k = self.k
+        while k < stop and self.reason is None:
+            t_start = k * dt
+            if k % every == 0:
+                if needs_estimate and (
+                    (replan and (k % ik_every == 0 or k % gen_every == 0))
+                    or (stab_estimate and (k + 1) % ik_every == 0)
+                ):
+                    self.estimate = estimator.update(t_start, meas, world)
+                if online:
+                    if replan and k % gen_every == 0:
+                        j = int(round(t_start / ctrl.generator_dt))
+                        if j % self.period == 0 and j < targets.n:
+                            try:
+                                targets.replan(j, self.estimate)
+                            except (SolverError, UnreachableError) as exc:
+                                self.t_fall, self.reason = float(t_start), f"generator: {exc}"
+                                self.k_done = k
+                                break
+                            if len(self.estimates) < 100000:
+                                self.estimates.append(self.estimate)
+                    try:
+                        qk, qdk = targets.targets(float(times[k]), self._stabilize)
+                    except UnreachableError as exc:
+                        self.t_fall, self.reason, self.k_done = float(t_start), f"ik: {exc}", k
+                        break
+                    com_target[k] = targets.com_at(float(times[k]))
+                else:
+                    qk, qdk = self.q_t[k], self.qd_t[k]
+                world.set_leg_targets(*delay(qk, qdk))
+            elif online:
+                com_target[k] = targets.com_at(float(times[k]))
+            t_k = times[k]
+            force = active_push_force(pushes, t_k - dt) if pushes else None
+            if force is not None:
+                world.apply_push(tuple(force))
+            world.step()
+            if on_step is not None:
+                on_step(float(t_k), world)
+            meas = world.read()
+            forces = sensed_forces(meas.pad_forces, self.noise, self.bias, rng)
+            meas.pad_forces = forces  # what the estimator reads too
+            loaded = forces > CONTACT_THRESHOLD_N
+            if loaded.any():
+                self.zmp[k] = forces[loaded] @ meas.pad_positions[loaded, :2] / forces[loaded].sum()
+            self.com[k] = meas.com
+            self.pad_f[k] = forces
+            self.pad_p[k] = meas.pad_positions
+            self.contact[k, 0], self.contact[k, 1] = loaded[:half].any(), loaded[half:].any()
+            self.soles[k] = meas.sole_positions
+            self.qa[k] = meas.joint_angles
+            self.tau[k] = meas.joint_torques
+            base_pos = meas.base_position
+            x, y, _, _ = meas.base_orientation
+            up = 1.0 - 2.0 * (x * x + y * y)
+            why = None
+            if terrain is not None and k % 10 == 0:
+                gz = float(terrain.height(base_pos[0], base_pos[1]))
+                ground_z = gz if math.isfinite(gz) else ground_z
+            if base_pos[2] - ground_z < self.z_min:
+                why = (f"pelvis height {base_pos[2] - ground_z:.3f} m above the ground "
+                       f"< {self.z_min:.3f} m")  # fmt: skip
+            elif up < self.cos_tilt:
+                why = (f"pelvis tilt {math.degrees(math.acos(max(-1.0, up))):.1f} deg "
+                       f"> {fall.max_tilt_deg:g} deg")  # fmt: skip
+            elif meas.illegal_contact is not None and fall.foot_contacts_only:
+                why = f"link {meas.illegal_contact} touches the ground"
+            k += 1
+            if why is not None:
+                self.fell, self.t_fall, self.reason, self.k_done = True, float(t_k), why, k
+                break
+        self.k = k if self.reason is None else self.k_done
+        self.meas, self.ground_z = meas, ground_z
+
+    # -- snapshots ----------------------------------------------------------------------------
+    def _shared(self) -> dict[int, Any]:
+        """deepcopy memo: what the loop reads but never changes is shared, not copied."""
+        ctrl = self.ctrl
+        keep = (ctrl, self.world, ctrl.robot, ctrl.generator, ctrl.model, ctrl.reference,
+                ctrl.plan, self.settings, self.terrain, self.on_step)  # fmt: skip
+        return {id(o): o for o in keep if o is not None}
+
+    def snapshot(self) -> LoopSnapshot:
+        """The loop and the engine as they are now (module docstring)."""
+        state = {name: getattr(self, name) for name in _STATE}
+        state = copy.deepcopy(state, self._shared())
+        token = self.world.save_state()
+        return LoopSnapshot(self.k, self.k * self.dt, token, state, id(self))
+
+    def restore(self, snap: LoopSnapshot) -> None:
+        """Go back to ``snap`` (taken on this loop); it stays usable. :attr:`pushes` is kept."""
+        if not isinstance(snap, LoopSnapshot) or snap.owner != id(self):
+            raise ParameterError("snapshot", snap, "a LoopSnapshot taken on this loop")
+        self.world.restore_state(snap.world_token)
+        for name, value in copy.deepcopy(snap.state, self._shared()).items():
+            setattr(self, name, value)
+
+    def record(self) -> Any:
+        """The :class:`~zmpbench.sim.loop.LoopRecord` of the steps run so far."""
+        from zmpbench.sim.loop import LoopRecord
+
+        k_done = self.k_done if self.reason is not None else self.k
+        return LoopRecord(
+            times=self.times, zmp=self.zmp, com=self.com, com_target=self.com_target,
+            joint_angles=self.qa, joint_torques=self.tau, contact=self.contact,
+            pad_forces=self.pad_f, pad_positions=self.pad_p, sole_positions=self.soles,
+            fell=self.fell, time_of_fall=self.t_fall, fall_reason=self.reason, steps_done=k_done,
+            replans=self.targets.replans if self.targets is not None else 0,
+            estimates=self.estimates,
+        )  # fmt: skip
