@@ -71,7 +71,7 @@ from zmpbench.errors import ZmpBenchError
 #: Entry-point group of the subcommands other packages add (module docstring).
 COMMANDS_GROUP = "zmpbench.commands"
 #: The subcommands of this module; a plug-in cannot replace them.
-BUILTIN_COMMANDS = ("generators", "run", "compare", "sweep")
+BUILTIN_COMMANDS = ("generators", "run", "compare", "sweep", "robustness")
 #: Set to 1 to see the traceback of an unexpected error (a bug) instead of its one line.
 TRACEBACK_ENV = "ZMPBENCH_TRACEBACK"
 
@@ -410,7 +410,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     error writing the results (a full disk) or an unexpected error exit code 1 (set
     ``ZMPBENCH_TRACEBACK=1`` to see the traceback of the last)."""
     argv = list(sys.argv[1:] if argv is None else argv)
-    plugins = plugin_commands()
+    from analysis.robustness.command import ROBUSTNESS
+
+    plugins = {"robustness": ROBUSTNESS, **plugin_commands()}
     parser = _parser(plugins)
     try:
         args = parser.parse_args(argv)

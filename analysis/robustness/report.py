@@ -1,0 +1,172 @@
+"""The study's Markdown report (``report.md``) and its polar plots (``plots/polar_<generator>_
+<mode>.png``, one per generator and mode: the largest impulse survived per direction, one line
+per terrain and phase, the ankle-strategy bound dashed).
+
+Each table cell is ``value / bound`` [N s]; ``*`` marks a value above the bound (the robot did
+more than an ankle strategy: a step, the hip, or a push long enough for the feedback to act
+during it), ``**`` a value above even the bound of a push of that duration with the
+ZMP on the edge throughout (:func:`~.bounds.finite_push_factor`), ``>`` a value at the bracket's top (survived ``high``), ``-`` a cell whose unpushed
+walk already fails, ``(ik)`` a limit set by an IK stop rather than a fall.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from analysis.robustness.cells import STANDING, StudyConfig
+from analysis.tables import atomic_write_bytes
+
+
+def _cell(r: dict[str, Any] | None) -> str:
+    if r is None:
+        return ""
+    if r["status"] == "unpushed_fails":
+        return f"- ({r['failed_by']})"
+    v, b = r["impulse_ns"], r["bound_ns"]
+    mark = ">" if r["status"] == "above_bracket" else ""
+    star = ("**" if r.get("above_finite_bound") else "*") if r.get("above_bound") else ""
+    ik = " (ik)" if r.get("failed_by") == "ik" else ""
+    return f"{mark}{v:.2f}{star} / {b:.2f}{ik}"
+
+
+def _table(rows: Sequence[dict], directions: Sequence[float], label: str) -> list[str]:
+    by = {}
+    for r in rows:
+        by.setdefault((r["generator"], r["mode"]), {})[r["direction_deg"]] = r
+    head = f"| {label} | " + " | ".join(f"{d:g} deg" for d in directions) + " |"
+    out = [head, "| --- " * (len(directions) + 1) + "|"]
+    for (g, m), cells in by.items():
+        out.append(f"| {g}, {m} | " + " | ".join(_cell(cells.get(d)) for d in directions) + " |")
+    return out
+
+
+def _compare(rows: Sequence[dict], directions: Sequence[float]) -> list[str]:
+    """Re-planning against open loop, per generator, terrain, phase and direction."""
+    idx = {(r["generator"], r["mode"], r["terrain"], r["phase"], r["direction_deg"]): r
+           for r in rows}  # fmt: skip
+    out = []
+    pairs = sorted({(r["generator"], r["terrain"], r["phase"]) for r in rows
+                    if r["mode"] == "replan"})  # fmt: skip
+    if not pairs:
+        return out
+    out += ["## Re-planning vs open loop", "",
+            "Largest impulse survived re-planning minus open loop [N s] (positive: re-planning "
+            "survives more).", "",
+            "| generator, terrain, phase | " + " | ".join(f"{d:g}" for d in directions) + " |",
+            "| --- " * (len(directions) + 1) + "|"]  # fmt: skip
+    for g, t, ph in pairs:
+        cells = []
+        for d in directions:
+            a, b = idx.get((g, "replan", t, ph, d)), idx.get((g, "open_loop", t, ph, d))
+            ok = a and b and a["impulse_ns"] is not None and b["impulse_ns"] is not None
+            cells.append(f"{a['impulse_ns'] - b['impulse_ns']:+.2f}" if ok else "")
+        out.append(f"| {g}, {t}, {ph} | " + " | ".join(cells) + " |")
+    return out + [""]
+
+
+def polar_plots(folder: Path, rows: Sequence[dict], directions: Sequence[float]) -> list[Path]:
+    import io
+    import math
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    paths = []
+    combos = sorted({(r["generator"], r["mode"]) for r in rows})
+    for g, m in combos:
+        fig = plt.figure(figsize=(5.5, 5.5))
+        ax = fig.add_subplot(projection="polar")
+        lines = sorted(
+            {(r["terrain"], r["phase"]) for r in rows if (r["generator"], r["mode"]) == (g, m)}
+        )
+        for t, ph in lines:
+            sel = {r["direction_deg"]: r for r in rows
+                   if (r["generator"], r["mode"], r["terrain"], r["phase"]) == (g, m, t, ph)}  # fmt: skip
+            ds = [d for d in directions if d in sel]
+            if not ds:
+                continue
+            th = [math.radians(d) for d in ds] + [math.radians(ds[0])]
+            val = [sel[d]["impulse_ns"] or 0.0 for d in ds]
+            line = ax.plot(th, val + val[:1], marker="o", ms=3,
+                           label=t if t == STANDING else f"{t}, {ph}")[0]  # fmt: skip
+            bnd = [sel[d]["bound_ns"] for d in ds]
+            ax.plot(th, bnd + bnd[:1], ls="--", lw=0.8, color=line.get_color())
+        ax.set_title(f"{g}, {m}: largest impulse survived [N s]\n(dashed: ankle-strategy bound)",
+                     fontsize=9)  # fmt: skip
+        ax.legend(fontsize=6, loc="upper left", bbox_to_anchor=(1.02, 1.0))
+        buf = io.BytesIO()
+        fig.savefig(buf, format="png", dpi=90, bbox_inches="tight")
+        plt.close(fig)
+        paths.append(atomic_write_bytes(folder / "plots" / f"polar_{g}_{m}.png", buf.getvalue()))
+    return paths
+
+
+def render(config: StudyConfig, bis: Sequence[dict], rnd: Sequence[dict], plots: Sequence[Path]
+           ) -> str:  # fmt: skip
+    from analysis.robustness.random_sets import summarise
+
+    dirs = config.directions
+    walks = sum(r.get("walks", 0) for r in bis)
+    sim = sum(r.get("sim_s", 0.0) for r in bis)
+    wall = sum(r.get("wall_s", 0.0) + r.get("group_lead_in_s", 0.0) for r in bis)
+    lines = [
+        "# Push recovery: the largest impulse survived", "",
+        f"Engine {config.engine}; push at the pelvis for {config.duration:g} s; bisection in "
+        f"[{config.bracket[0]:g}, {config.bracket[1]:g}] N s to max({config.rel_tol:.0%}, "
+        f"{config.abs_tol:g} N s); survived = no fall, IK stop or generator failure within 3 s "
+        "after the push ends; every bisection walk starts from a state saved just before the "
+        "push. Bound: m omega d, the ankle strategy's limit (standing: ZMP at the feet's "
+        "midpoint, the pads' hull; walking: the planned capture point and the support polygon "
+        "at the onset). Modes: open_loop, replan (from the measured CoM), stabilizer "
+        f"({config.stabilizer}).", "",
+        "Cells: `value / bound` [N s]; `*` above the bound (an impulse at rest), `**` above "
+        f"even the bound of a {config.duration:g} s push with the ZMP on the edge throughout "
+        "(the bound times wT e^wT / (e^wT - 1), 1.36 at 0.1 s), `>` survived the bracket's top, "
+        "`-` the unpushed walk fails, `(ik)` the limit is an IK stop.", "",
+        f"Cost: {len(bis)} cells, {walks} walks, {sim:.0f} s simulated, {wall:.0f} s of worker "
+        f"wall time ({wall / max(len(bis), 1):.1f} s per cell).", "",
+    ]  # fmt: skip
+    places = []
+    for r in bis:
+        if (r["terrain"], r["phase"]) not in places:
+            places.append((r["terrain"], r["phase"]))
+    for t, ph in places:
+        sel = [r for r in bis if (r["terrain"], r["phase"]) == (t, ph)]
+        lines += [f"## {t}" + ("" if t == STANDING else f", {ph}") +
+                  ("" if t == STANDING else f" (swing {sel[0]['step']}, onset {sel[0]['onset_s']:g} s)"),
+                  ""] + _table(sel, dirs, "generator, mode") + [""]  # fmt: skip
+    above = [r for r in bis if r.get("above_bound")]
+    above2 = [r for r in bis if r.get("above_finite_bound")]
+    lines += [
+        f"Above the bound: {len(above)} of {len(bis)} cells; above the finite-push bound: "
+        f"{len(above2)}.",
+        "",
+    ]
+    lines += _compare(bis, dirs)
+    if rnd:
+        lines += ["## Random disturbance sets", "",
+                  f"Per seed {config.random.walks} walks, one push each: impulse ~ "
+                  f"U[{config.random.impulse_low:g}, {config.random.impulse_high:g}] N s, "
+                  "direction ~ U[0, 360) deg, phase uniform over the four of the middle swing. "
+                  "Survival rate over seeds:", "",
+                  "| generator, mode, terrain | seeds | mean | std | min | max |",
+                  "| --- | --- | --- | --- | --- | --- |"]  # fmt: skip
+        for s in summarise(rnd):
+            lines.append(f"| {s['generator']}, {s['mode']}, {s['terrain']} | {s['seeds']} | "
+                         f"{s['rate_mean']:.2f} | {s['rate_std']:.2f} | {s['rate_min']:.2f} | "
+                         f"{s['rate_max']:.2f} |")  # fmt: skip
+        lines.append("")
+    if plots:
+        lines += ["## Polar plots", ""] + [f"![{p.stem}](plots/{p.name})" for p in plots] + [""]
+    return "\n".join(lines)
+
+
+def write_report(folder: Path, config: StudyConfig, bis: Sequence[dict], rnd: Sequence[dict]
+                 ) -> list[Path]:  # fmt: skip
+    plots = polar_plots(folder, bis, config.directions) if bis else []
+    text = render(config, bis, rnd, plots)
+    return [*plots, atomic_write_bytes(folder / "report.md", text.encode())]
