@@ -41,7 +41,7 @@ def run_random(task: tuple[StudyConfig, dict[str, Any]]) -> list[dict]:
     from analysis.robustness.walks import GroupWalk
 
     config, item = task
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     pushes = draws(config, item["seed"], item["terrain"])
     survived, falls, ik, other, walks = 0, 0, 0, 0, 0
     for phase in sorted({p["phase"] for p in pushes}, key=lambda p: (STANDING, *PHASES).index(p)):
@@ -64,6 +64,7 @@ def run_random(task: tuple[StudyConfig, dict[str, Any]]) -> list[dict]:
         "survival_rate": survived / walks if walks else math.nan,
         "impulse_low": config.random.impulse_low, "impulse_high": config.random.impulse_high,
         "wall_s": round(time.perf_counter() - t0, 3),
+        "cpu_s": round(time.process_time() - c0, 3),
     }]  # fmt: skip
 
 

@@ -113,6 +113,9 @@ def render(config: StudyConfig, bis: Sequence[dict], rnd: Sequence[dict], plots:
     walks = sum(r.get("walks", 0) for r in bis)
     sim = sum(r.get("sim_s", 0.0) for r in bis)
     wall = sum(r.get("wall_s", 0.0) + r.get("group_lead_in_s", 0.0) for r in bis)
+    cpu = sum(r.get("cpu_s", 0.0) for r in bis) + sum(
+        r.get("group_cpu_s", 0.0) - r.get("cpu_s", 0.0) for r in bis if "group_cpu_s" in r
+    )
     lines = [
         "# Push recovery: the largest impulse survived", "",
         f"Engine {config.engine}; push at the pelvis for {config.duration:g} s; bisection in "
@@ -128,7 +131,8 @@ def render(config: StudyConfig, bis: Sequence[dict], rnd: Sequence[dict], plots:
         "(the bound times wT e^wT / (e^wT - 1), 1.36 at 0.1 s), `>` survived the bracket's top, "
         "`-` the unpushed walk fails, `(ik)` the limit is an IK stop.", "",
         f"Cost: {len(bis)} cells, {walks} walks, {sim:.0f} s simulated, {wall:.0f} s of worker "
-        f"wall time ({wall / max(len(bis), 1):.1f} s per cell).", "",
+        f"wall time ({wall / max(len(bis), 1):.1f} s per cell), {cpu:.0f} s of CPU time "
+        f"({cpu / max(len(bis), 1):.1f} s per cell).", "",
     ]  # fmt: skip
     places = []
     for r in bis:

@@ -132,13 +132,13 @@ class GroupWalk:
 def run_group(task: tuple[StudyConfig, dict[str, Any], tuple[float, ...]]) -> list[dict]:
     """The rows of one group's pending directions (an executor's task; module docstring)."""
     config, group, directions = task
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     walk = GroupWalk(config, group)
     try:
         unpushed = walk.outcome(())
         rows = []
         for d in directions:
-            t1 = time.perf_counter()
+            t1, c1 = time.perf_counter(), time.process_time()
             w0, s0 = walk.walks, walk.sim_s
             bound, dist = walk.bound(d)
             finite = bound * walk.finite_factor
@@ -159,11 +159,13 @@ def run_group(task: tuple[StudyConfig, dict[str, Any], tuple[float, ...]]) -> li
                            above_finite_bound=bool(b.value > finite + 1e-9),
                            ratio_to_bound=(b.value / bound if bound > 0 else None))  # fmt: skip
             row.update(walks=walk.walks - w0, sim_s=round(walk.sim_s - s0, 3),
-                       wall_s=round(time.perf_counter() - t1, 3))  # fmt: skip
+                       wall_s=round(time.perf_counter() - t1, 3),
+                       cpu_s=round(time.process_time() - c1, 3))  # fmt: skip
             rows.append(row)
         if rows:
             rows[0]["group_lead_in_s"] = round(walk.lead_in_s, 3)
             rows[0]["group_wall_s"] = round(time.perf_counter() - t0, 3)
+            rows[0]["group_cpu_s"] = round(time.process_time() - c0, 3)
         return rows
     finally:
         walk.close()
