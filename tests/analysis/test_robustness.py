@@ -119,7 +119,7 @@ def test_finite_push_factor_integrates_the_capture_point():
     for duration in (0.02, 0.1, 0.3):
         j = impulse_bound(m, 9.81 / omega**2, d, 9.81) * finite_push_factor(omega, duration)
         f = j / duration  # constant force; ZMP on the edge p = d throughout; xi(0) = 0
-        sol = solve_ivp(lambda t, xi: omega * (xi - d) + f / (m * omega), (0, duration), [0.0],
+        sol = solve_ivp(lambda t, xi, f=f: omega * (xi - d) + f / (m * omega), (0, duration), [0.0],
                         rtol=1e-11, atol=1e-13)  # fmt: skip
         assert sol.y[0, -1] == pytest.approx(d, abs=1e-8)  # exactly reaches the edge
     assert finite_push_factor(omega, 1e-6) == pytest.approx(1.0, abs=1e-5)
