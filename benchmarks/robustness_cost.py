@@ -66,15 +66,22 @@ def main(argv: list[str] | None = None) -> Path:
                   f"{min(walks)}, max {max(walks)}); simulated time per cell: mean "
                   f"{statistics.fmean(sims):.1f} s.", ""]  # fmt: skip
     full = preset("full")
-    walking = [v for (e, _, k), v in per_group.items() if e == "mujoco" and k == "walking"]
-    if walking:
-        worst = max(walking)
-        n = len(full.groups())
-        lines += [f"Projection, full preset ({len(full.cells())} cells, {n} groups) on MuJoCo "
-                  f"with 2 workers, every group at the costliest measured walking group's "
-                  f"{worst:.1f} CPU s: {n * worst / 2 / 60:.0f} min of a free machine (at the "
-                  f"mean, {n * statistics.fmean(walking) / 2 / 60:.0f} min), plus the random "
-                  "sets.", ""]  # fmt: skip
+    mj = {k: v for k, v in per_group.items() if k[0] == "mujoco" and "fails" not in k[2]}
+    if mj:
+        total, guessed = 0.0, set()
+        for g in full.groups():
+            kind = "standing" if g["terrain"] == "standing" else "walking"
+            cost = mj.get(("mujoco", g["mode"], kind))
+            if cost is None:  # not measured: the mode's costliest measured group, else the max
+                same = [v for (e, m, k), v in mj.items() if m == g["mode"]]
+                cost = max(same) if same else max(mj.values())
+                guessed.add((g["mode"], kind))
+            total += cost
+        lines += [f"Projection, full preset ({len(full.cells())} cells, {len(full.groups())} "
+                  f"groups) on MuJoCo with 2 workers: {total / 2 / 60:.0f} min of a free machine "
+                  "(each group at its mode's measured CPU per group"
+                  + (f"; not measured, taken from the same mode's other kind: "
+                     f"{sorted(guessed)}" if guessed else "") + "), plus the random sets.", ""]  # fmt: skip
     out = args.out / "robustness_cost.md"
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text("\n".join(lines))
