@@ -44,6 +44,9 @@ from zmpbench.registry import SETUP_CACHE, get_generator, list_generators
 
 DT = 0.05
 TARGETS = {"linear_mpc": 20.0}  # plans/s per worker; 200 for the others
+#: The generators the model-mode target names (issue 12): the NMPC and Herdt's MPC solve one
+#: nonlinear program or QP per period and are timed per solve in ``analysis.benchmark``.
+ISSUE_GENERATORS = ("convolution_sum", "convolution_sum_recursive", "preview_control", "linear_mpc")
 
 
 def specs_for(generator: str, plans: int) -> list:
@@ -109,9 +112,18 @@ def main() -> None:
     ap.add_argument("--out", type=Path, default=Path("benchmarks/results"))
     ap.add_argument("--plans", type=int, default=1000)
     ap.add_argument("--repeats", type=int, default=2)
+    ap.add_argument(
+        "--generators",
+        nargs="+",
+        default=list(ISSUE_GENERATORS),
+        help="registered names (default: the four the target names; 'all' for every one)",
+    )
     args = ap.parse_args()
     info = machine_info()
-    gens = list_generators()
+    gens = list_generators() if args.generators == ["all"] else args.generators
+    unknown = sorted(set(gens) - set(list_generators()))
+    if unknown:
+        ap.error(f"unknown generators {unknown}; registered: {list_generators()}")
     per_gen = []
     for g in gens:
         specs = specs_for(g, args.plans)
