@@ -163,25 +163,9 @@ class LegKinematics:
         r1 = a01 * d0 + a11 * d1 + a21 * d2
         r2 = a02 * d0 + a12 * d1 + a22 * d2
         c = math.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
-        a_len, b_len = self._thigh, self._shank
-        reach = a_len + b_len
-        if c > reach * (1.0 + REACH_TOL):
-            raise UnreachableError(
-                s, t, "reach", f"hip-ankle distance {c:.6f} m > thigh+shank {reach:.6f} m"
-            )
-        cos_knee = (c * c - a_len * a_len - b_len * b_len) / (2.0 * a_len * b_len)
-        cos_knee = min(1.0, cos_knee)  # round-off within REACH_TOL only
-        if cos_knee < -1.0:
-            raise UnreachableError(s, t, "knee", "hip-ankle distance too short")
-        q4 = math.acos(cos_knee)
+        q4 = self._knee(s, t, c)
+        a_len = self._thigh
         lim = self._limits_rad[s]
-        if q4 > lim["knee"][1] + LIMIT_TOL_RAD:
-            raise UnreachableError(
-                s,
-                t,
-                "knee",
-                f"needs knee {math.degrees(q4):.3f} deg > {math.degrees(lim['knee'][1]):.1f} deg",
-            )
         q6 = math.atan2(r1, r2)
         if q6 > math.pi / 2:
             q6 -= math.pi
@@ -209,6 +193,27 @@ class LegKinematics:
                 s, t, "geometry", "no exact solution (FK of the IK result differs)"
             )
         return np.array(q)
+
+    def _knee(self, s: Side, t: np.ndarray, c: float) -> float:
+        """The knee angle [rad] for a hip-ankle distance ``c`` [m] (the law of cosines), or an
+        :class:`UnreachableError` past the reach, below the folded leg or past the knee's limit."""
+        a_len, b_len = self._thigh, self._shank
+        reach = a_len + b_len
+        if c > reach * (1.0 + REACH_TOL):
+            raise UnreachableError(
+                s, t, "reach", f"hip-ankle distance {c:.6f} m > thigh+shank {reach:.6f} m"
+            )
+        cos_knee = (c * c - a_len * a_len - b_len * b_len) / (2.0 * a_len * b_len)
+        cos_knee = min(1.0, cos_knee)  # round-off within REACH_TOL only
+        if cos_knee < -1.0:
+            raise UnreachableError(s, t, "knee", "hip-ankle distance too short")
+        q4 = math.acos(cos_knee)
+        hi = self._limits_rad[s]["knee"][1]
+        if q4 > hi + LIMIT_TOL_RAD:
+            raise UnreachableError(
+                s, t, "knee", f"needs knee {math.degrees(q4):.3f} deg > {math.degrees(hi):.1f} deg"
+            )
+        return q4
 
     def _fk_matches(self, hip_y: float, q: tuple[float, ...], t: np.ndarray) -> bool:
         """Whether FK of ``q`` (floats, :meth:`leg_fk`'s chain) is ``t`` to 1e-9 (every entry)."""
@@ -264,25 +269,9 @@ class LegKinematics:
         # hip seen from the ankle, in foot axes
         r = r_foot.T @ (self.hip_position(s) - ankle)
         c = float(np.linalg.norm(r))
-        a_len, b_len = self._thigh, self._shank
-        reach = a_len + b_len
-        if c > reach * (1.0 + REACH_TOL):
-            raise UnreachableError(
-                s, t, "reach", f"hip-ankle distance {c:.6f} m > thigh+shank {reach:.6f} m"
-            )
-        cos_knee = (c * c - a_len * a_len - b_len * b_len) / (2.0 * a_len * b_len)
-        cos_knee = min(1.0, cos_knee)  # round-off within REACH_TOL only
-        if cos_knee < -1.0:
-            raise UnreachableError(s, t, "knee", "hip-ankle distance too short")
-        q4 = math.acos(cos_knee)
+        q4 = self._knee(s, t, c)
+        a_len = self._thigh
         lim = self._limits_rad[s]
-        if q4 > lim["knee"][1] + LIMIT_TOL_RAD:
-            raise UnreachableError(
-                s,
-                t,
-                "knee",
-                f"needs knee {math.degrees(q4):.3f} deg > {math.degrees(lim['knee'][1]):.1f} deg",
-            )
         # ankle: roll from the lateral component, pitch from the sagittal one
         q6 = math.atan2(r[1], r[2])
         if q6 > math.pi / 2:
