@@ -137,12 +137,22 @@ class StudyConfig:
         caps = get_generator(generator).capabilities
         return [m for m in self.modes if m != "replan" or caps.replans_from_state]
 
+    def terrains_of(self, generator: str) -> list[str]:
+        """The terrains of the study ``generator`` walks: a generator that chooses its footsteps
+        on flat ground only (``Capabilities.flat_ground_only``, e.g. ``herdt_mpc``) gets
+        standing and flat, and no cell on the others."""
+        from zmpbench.registry import get_generator
+
+        if not get_generator(generator).capabilities.flat_ground_only:
+            return list(self.terrains)
+        return [t for t in self.terrains if t in (STANDING, "flat")]
+
     def groups(self) -> list[dict[str, Any]]:
         """Every group (generator, mode, terrain, phase) in a fixed order."""
         out = []
         for g in self.generators:
             for m in self.modes_of(g):
-                for t in self.terrains:
+                for t in self.terrains_of(g):
                     for ph in (STANDING,) if t == STANDING else self.phases:
                         out.append({"generator": g, "mode": m, "terrain": t, "phase": ph})
         return out
@@ -155,7 +165,8 @@ class StudyConfig:
             return []
         return [{"generator": g, "mode": m, "terrain": t, "seed": s}
                 for g in self.generators for m in self.modes_of(g)
-                for t in self.random.terrains for s in self.random.seeds]  # fmt: skip
+                for t in self.random.terrains if t in self.terrains_of(g) or t == "flat"
+                for s in self.random.seeds]  # fmt: skip
 
 
 def cell_key(cell: dict[str, Any]) -> str:

@@ -3,6 +3,7 @@ configuration's checks, resumability and the command's bad input (issue 13, sect
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -175,6 +176,20 @@ def test_full_preset_holds_the_issue_table():
     assert len(keys) == len(set(keys))
     with pytest.raises(ParameterError):
         preset("huge")
+
+
+def test_the_generators_past_the_paper_are_in_the_study_where_they_can_walk():
+    """Issue 14: both new generators enter the study; herdt_mpc chooses footsteps on flat ground
+    only (a typed error elsewhere), so it gets standing and flat cells and none on the others."""
+    config = dataclasses.replace(
+        PRESETS["full"], generators=("herdt_mpc", "variable_height_nmpc"), random=None
+    )
+    terrains = {(g["generator"], g["terrain"]) for g in config.groups()}
+    assert {t for g, t in terrains if g == "herdt_mpc"} == {"standing", "flat"}
+    assert {t for g, t in terrains if g == "variable_height_nmpc"} == set(config.terrains)
+    assert "replan" in config.modes_of("herdt_mpc") and "replan" in config.modes_of(
+        "variable_height_nmpc"
+    )
 
 
 # -- resumability ----------------------------------------------------------------------------------
