@@ -77,7 +77,7 @@ class PlanSettings:
             switch of Fig. 4(b)).
         dt: generator sampling period [s], > 0 (paper 0.05).
         com_height: LIPM height H [m]; None: the HOAP-2's walking CoM height
-            (:func:`zmpbench.sim.controller.walking_com_height`, 0.2363 m), in both modes.
+            (:func:`zmpbench.sim.com_height.walking_com_height`, 0.2363 m), in both modes.
         initial_rest, final_rest: standing before and after the walk [s], >= 0.
     """
 

@@ -33,68 +33,13 @@ against gravity) and placed in the world through T:
 On uneven terrain (``terrain=``, :mod:`zmpbench.terrain`) three things change, and on flat ground
 none of them does anything:
 
-* **CoM height** (:func:`com_height_schedule`): in double support ``j`` the CoM target is ``H``
-  above the *lower* of the two feet plus ``com_rise_fraction`` (default 0.35) of their height
-  difference, constant; during single support it passes to the next double support's level by a
-  quintic ``10u^3 - 15u^4 + 6u^5`` over the first ``com_blend_share`` (default all) of the SSP
-  (zero vertical speed and acceleration at both ends). Why: at lift-off the CoM is 0.80-0.84 of
-  the way to the new support foot; with the CoM ``H`` above that foot the rear leg cannot reach
-  its own (hip-ankle distance > 0.2 m) on 30 mm / 125 mm stairs or a 10 deg upslope, and going
-  down the rear ankle passes -60 deg; fractions 0.15-0.35 keep every static double support of
-  the paper's terrains reachable (:func:`zmpbench.terrain.footsteps.pair_reachable`). With the
-  heel-off below, 0.35 leaves the most room over whole walks (0.25 and 0.3 leave the swing
-  leg's ankle roll out of range on the stairs or the 15 deg upslope without the CoM lift). Its
+* **CoM height** (:func:`~zmpbench.sim.com_height.com_height_schedule`): constant above a level
+  between the two feet in double support, blended to the next level in single support, with a
+  lift on swings up and down; :mod:`zmpbench.sim.com_height` gives the rule and its reasons. Its
   effect on the ZMP is measured by :meth:`WalkingController.vertical_zmp_error`.
-* **Swing foot** (:func:`zmpbench.sim.swing.terrain_swing_positions`, :attr:`swing_shapes`): a
-  swing that is not level (different heights or tilts at its ends, or terrain under its path
-  above the lift-off height) travels from lift-off to landing over ``[w0, 1 - w1]`` of the swing
-  only, under a clearance bump ``h (1 - cos 2 pi u) / 2`` spanning the whole swing. ``w0 =
-  swing_window[0]`` (0.1) if the sole's path crosses an edge up (a riser ahead: the foot rises
-  before travelling), ``w1 = swing_window[1]`` (0.2) if it crosses an edge down (the foot comes
-  down almost vertically). Why these numbers: with a 20 mm bump, 30 mm / 125 mm stairs up leave
-  the toe 17 mm below the riser's edge without the first window; 15 mm / 100 mm stairs down leave
-  the heel 9 mm above a 15 mm edge with 0.1 and 21 mm with 0.2; a longer first window keeps the
-  rear foot back while the CoM moves on, and its ankle passes -60 deg. The bump ``h`` starts at
-  ``swing_height`` and grows by 5 mm until the sole's lowest point stays at least half the
-  nominal bump above the terrain over phases 0.1-0.9. Ankle roll and pitch go sinusoidally (over
-  the travel) from lift-off to the landing footstep's (the terrain's gradient there). A level
-  swing is exactly the flat-ground raised cosine.
-* **Swing up: heel-off and early rise** (a swing landing higher than it lifts off: stairs up,
-  upslopes). Without them the rear leg runs out of range on 30 mm / 125 mm stairs and the 15 deg
-  upslope (over the whole walk, limits ignored: ankle pitch -77 deg against -60, hip pitch -87
-  against -81, ankle roll 27 against 24, reach 2.5 mm short), because the rear foot rises
-  *behind* the hip with its sole level (or toe up, on a slope) and the swing leg folds under a
-  clearance bump grown to 60-85 mm. So, as human climbers do:
-
-  - the foot pitches toe-down about its front pads (:func:`swing.pitch_about`, the pads stay
-    put), heel up, by a C1 bump (:func:`swing.toe_off_bump`) that starts ``heel_off_share``
-    (0.1) of the swing's duration *before lift-off* (in the double support, when the ZMP is
-    already on the front foot), peaks at ``swing_toe_peak`` (0.28) of the swing with the sole
-    ``swing_toe_pitch_deg`` (28 deg) toe-down from the horizontal, and is gone by
-    ``swing_toe_end`` (0.7), before the landing orientation is approached;
-  - the vertical travel is done by ``swing_rise_end`` (0.45) of the swing
-    (:func:`swing.terrain_swing_positions`), so the clearance bump stays at ``swing_height``;
-  - the CoM rises ``swing_up_com_lift`` (15 mm) more during the single support, ``sin^2`` over
-    it (:func:`com_height_schedule`), so the swing leg folds less.
-
-  Why these numbers: without the CoM lift, 28 deg at a 0.28 peak is the only toe pitch that
-  leaves every joint in range over whole walks of the stairs up, the 15 deg upslope and the
-  transition, by 0.06-0.1 deg on the swing leg's ankle roll (24 deg: the sole pitched toe-down
-  under a folded leg leaning sideways over the stance foot), and a transition of 0.15 m slopes
-  still fails by 1.4 deg; 30 deg at 0.25 leaves the ankle pitch 0.6 deg short on the stairs,
-  26 deg at 0.25 the ankle roll on the slopes. A CoM lift of 10 mm leaves every joint of those
-  walks, of 7.5 mm rough tiles and of the downward terrains 0.57 deg or more in range, 15 mm
-  1.1 deg or more on the swings up (more does not help: the stance legs limit then). Measured
-  walks are in ``docs/terrain.md``.
-* **Swing down** keeps the sole's toe-down pitch of 10 deg (:data:`DOWN_SWING_TOE_PITCH_DEG`)
-  times :func:`swing.toe_off_bump` (peak at 30 % of the swing, zero at both ends, about the
-  sole centre):
-  the rear foot leaving a higher tread or a slope passes -60 deg otherwise. Its CoM rises
-  ``swing_down_com_lift`` (5 mm) more over the single support, ``sin^2`` like a swing up's:
-  the stance hip then leans less for the same lateral sway. Without it the MPC's wider sway
-  takes the left hip roll to -15.006 deg (limit -15) on the 15 deg downslope; with 5 mm every
-  generator keeps 0.2 deg or more there (the convolution sum 0.9 deg, from 0.57), with 10 mm
-  the stance leg's reach comes within 0.4 mm.
+* **Swing foot, swing up (heel-off, early rise), swing down**: :mod:`zmpbench.sim.feet` gives
+  each rule with its measured reasons (:class:`~zmpbench.sim.feet.FeetPlanning`, which this
+  controller extends).
 * **Fig. 6 chart** (:meth:`WalkingController.initial_state_fk`): the step's initial swing foot and
   CoM from forward kinematics of the commanded legs, in the support foot's F frame, rotated into T.
 
@@ -114,120 +59,37 @@ from typing import Any
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from zmpbench.checks import as_float, in_range, positive
+from zmpbench.checks import positive
 from zmpbench.errors import ParameterError
 from zmpbench.frames import Frame, trajectory_frame
 from zmpbench.lipm import LIPM
 from zmpbench.plan import FootstepPlan
-from zmpbench.reference import ZmpReference, zmp_reference
+from zmpbench.reference import zmp_reference
 from zmpbench.registry import get_generator
 from zmpbench.robots import UnreachableError, get_robot
+from zmpbench.sim.com_height import (
+    DEFAULT_COM_RISE_FRACTION,
+    com_height_schedule,
+    walking_com_height,
+)
+from zmpbench.sim.controller_checks import (
+    check_generator_params,
+    check_pose,
+    check_robot,
+    check_walk_size,
+)
 from zmpbench.sim.feet import FeetPlanning, rpy_matrices
 from zmpbench.sim.generated import chosen_plan, planned_height_zmp_error
 from zmpbench.sim.settings import (
-    MAX_PHYSICS_STEPS,
-    MAX_SIMULATED_TIME_S,
-    ComHeightSettings,
     WalkSettings,
     with_options,
 )
+from zmpbench.sim.step_frames import reference_in_frame, trajectory_to_world
 from zmpbench.terrain.base import check_terrain
 from zmpbench.trajectory import Trajectory
 
 #: Plan feet -> kinematics sides.
 SIDES = {"left": "L", "right": "R"}
-#: Share of the feet's height difference the CoM target has risen in double support (module
-#: docstring): 0 = H above the lower foot, 1 = above the higher (``ComHeightSettings``).
-DEFAULT_COM_RISE_FRACTION = ComHeightSettings().rise_fraction
-
-
-def com_height_schedule(
-    plan: FootstepPlan,
-    t: np.ndarray,
-    rise_fraction: float = DEFAULT_COM_RISE_FRACTION,
-    blend_share: float = 1.0,
-    up_lift: float = 0.0,
-    down_lift: float = 0.0,
-) -> np.ndarray:
-    """The level [m] the CoM target is ``H`` above, at times ``t`` [s] (module docstring).
-
-    Double support ``j`` (feet ``footsteps[j]`` and ``footsteps[j + 1]``):
-    ``min(z_j, z_j+1) + rise_fraction * |z_j+1 - z_j|``; single support ``j`` blends level ``j``
-    into level ``j + 1`` by the quintic ``10u^3 - 15u^4 + 6u^5`` over the first ``blend_share``
-    of the SSP (``u`` its phase there), and, if swing ``j`` lands higher than it lifts off, adds
-    ``up_lift * sin^2(pi v)`` [m] (``v`` the SSP's phase: zero with zero speed at lift-off and
-    landing); ``down_lift`` the same for a swing landing lower. Flat ground: the ground height
-    everywhere.
-    """
-    beta = in_range("com_rise_fraction", rise_fraction, 0.0, 1.0, error=ParameterError)
-    share = in_range("com_blend_share", blend_share, 0.0, 1.0, low_open=True, error=ParameterError)
-    lift = in_range("swing_up_com_lift", up_lift, 0.0, 0.05, error=ParameterError)
-    drop_lift = in_range("swing_down_com_lift", down_lift, 0.0, 0.05, error=ParameterError)
-    t = np.asarray(t, dtype=float)
-    z = [f.position[2] for f in plan.footsteps]
-    levels = [min(z[j], z[j + 1]) + beta * abs(z[j + 1] - z[j]) for j in range(plan.n_swings + 1)]
-    b = plan.phase_times()
-    out = np.full(t.shape, levels[0])
-    for j in range(plan.n_swings):
-        t0, t1 = float(b[2 * j + 2]), float(b[2 * j + 3])
-        u = np.clip((t - t0) / (share * (t1 - t0)), 0.0, 1.0)
-        q = u**3 * (10.0 - 15.0 * u + 6.0 * u**2)
-        m = t >= t0
-        out[m] = levels[j] + (levels[j + 1] - levels[j]) * q[m]
-        extra = lift if z[j + 2] > z[j] + 1e-9 else drop_lift if z[j + 2] < z[j] - 1e-9 else 0.0
-        if extra > 0.0:
-            during = (t >= t0) & (t <= t1)
-            out[during] += extra * np.sin(math.pi * (t[during] - t0) / (t1 - t0)) ** 2
-    return out
-
-
-def reference_in_frame(reference: ZmpReference, frame: Frame) -> ZmpReference:
-    """The ZMP reference (world xy) expressed in the gravity-aligned ``frame``'s xy.
-
-    The ZMP samples, the support polygons and the plan's footsteps are all transformed, so a
-    generator sees a consistent problem in ``frame``'s coordinates.
-    """
-    if not frame.is_gravity_aligned:
-        raise ParameterError("frame", frame.name, "a gravity-aligned frame (z = world z)")
-    zmp = frame.xy_from_world(reference.zmp)
-    zmp.setflags(write=False)
-    polys = tuple(frame.xy_from_world(p) for p in reference.polygons)
-    plan = reference.plan
-    if plan is not None:
-        yaw = frame.yaw
-        steps = tuple(
-            dataclasses.replace(
-                f, position=tuple(frame.from_world(np.asarray(f.position))), yaw=f.yaw - yaw
-            )
-            for f in plan.footsteps
-        )
-        plan = dataclasses.replace(plan, footsteps=steps)
-    return dataclasses.replace(reference, zmp=zmp, polygons=polys, plan=plan)
-
-
-def trajectory_to_world(
-    traj: Trajectory, frame: Frame, world_reference: ZmpReference
-) -> Trajectory:
-    """A trajectory computed in the gravity-aligned ``frame`` placed in the world (xy)."""
-    r2 = frame.rotation[:2, :2]
-    com = frame.xy_to_world(traj.com)
-    return dataclasses.replace(
-        traj,
-        com=com,
-        com_velocity=traj.com_velocity @ r2.T,
-        com_acceleration=traj.com_acceleration @ r2.T,
-        com_jerk=traj.com_jerk @ r2.T,
-        zmp=frame.xy_to_world(traj.zmp),
-        reference=world_reference,
-    )
-
-
-def walking_com_height(
-    pose: Mapping[str, float] | None = None, robot: Any = None
-) -> tuple[float, np.ndarray, np.ndarray]:
-    """``(H, offset, tilt)`` of a standing pose of ``robot`` (default HOAP-2): see
-    :meth:`zmpbench.robots.Robot.walking_com_height` (HOAP-2's crouch: H = 0.2363 m)."""
-    return (get_robot() if robot is None else robot).walking_com_height(pose)
 
 
 @dataclass(frozen=True)
@@ -243,61 +105,6 @@ class IKFailure:
     time: float
     side: str
     message: str
-
-
-def check_walk_size(plan: FootstepPlan, settings: WalkSettings) -> None:
-    """:class:`ParameterError` if simulating ``plan`` would pass the caps: more than
-    :data:`~zmpbench.sim.settings.MAX_SIMULATED_TIME_S` of walk or more than
-    :data:`~zmpbench.sim.settings.MAX_PHYSICS_STEPS` physics steps (what a walk records)."""
-    duration, dt = plan.duration, settings.timing.physics_dt
-    if duration > MAX_SIMULATED_TIME_S:
-        raise ParameterError(
-            "plan.duration", duration,
-            f"a plan of at most {MAX_SIMULATED_TIME_S:g} s to simulate (MAX_SIMULATED_TIME_S)",
-            f"{plan.n_swings} swings",
-        )  # fmt: skip
-    if duration / dt > MAX_PHYSICS_STEPS:
-        raise ParameterError(
-            "plan.duration", duration,
-            f"at most {MAX_PHYSICS_STEPS:,} physics steps (MAX_PHYSICS_STEPS), i.e. a plan of "
-            f"<= {MAX_PHYSICS_STEPS * dt:g} s at timing.physics_dt = {dt:g} s",
-        )  # fmt: skip
-
-
-def check_robot(robot: Any) -> Any:
-    """``robot`` if it is a :class:`~zmpbench.robots.Robot`, else :class:`ParameterError`."""
-    from zmpbench.robots import Robot
-
-    if not isinstance(robot, Robot):
-        hint = " (a name goes in settings.robot)" if isinstance(robot, str) else ""
-        raise ParameterError("robot", robot, f"a zmpbench.robots.Robot instance or None{hint}")
-    return robot
-
-
-def check_generator_params(params: Any) -> dict[str, Any]:
-    """``params`` (a mapping of parameter names, or None) as a dict, else :class:`ParameterError`."""
-    if params is None:
-        return {}
-    if not isinstance(params, Mapping) or not all(isinstance(k, str) for k in params):
-        raise ParameterError(
-            "generator_params", params, "a mapping of parameter names (str) to values, or None"
-        )
-    return dict(params)
-
-
-def check_pose(pose: Any, robot: Any) -> dict[str, float] | None:
-    """A standing pose: None, or a mapping of the robot's joint names to finite angles [rad]."""
-    if pose is None:
-        return None
-    names = tuple(robot.joint_names)
-    if not isinstance(pose, Mapping):
-        raise ParameterError("initial_pose", pose, "a mapping of joint names to angles [rad]")
-    out = {}
-    for key, value in pose.items():
-        if not isinstance(key, str) or key not in names:
-            raise ParameterError("initial_pose", key, f"joint names among {list(names)}")
-        out[key] = as_float(f"initial_pose[{key!r}]", value, ParameterError)
-    return out
 
 
 class WalkingController(FeetPlanning):
@@ -661,6 +468,7 @@ __all__ = [
     "DEFAULT_COM_RISE_FRACTION",
     "IKFailure",
     "WalkingController",
+    "check_walk_size",
     "com_height_schedule",
     "reference_in_frame",
     "rpy_matrices",

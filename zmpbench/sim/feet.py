@@ -4,8 +4,60 @@ A foot rests at its footstep; during single support ``j`` the swing foot follows
 :mod:`zmpbench.sim.swing`, computed in the step's T frame. On uneven terrain a swing that is not
 level travels over a window of the swing under a clearance bump grown until the sole clears the
 terrain, a swing up pitches heel-off about the front pads and rises early, a swing down keeps a
-toe-down pitch: :mod:`zmpbench.sim.controller`'s docstring gives each rule with its measured
-reasons. :class:`FeetPlanning` is the part of the
+toe-down pitch. Each rule, with its measured reasons:
+
+* **Swing foot** (:func:`zmpbench.sim.swing.terrain_swing_positions`, :attr:`swing_shapes`): a
+  swing that is not level (different heights or tilts at its ends, or terrain under its path
+  above the lift-off height) travels from lift-off to landing over ``[w0, 1 - w1]`` of the swing
+  only, under a clearance bump ``h (1 - cos 2 pi u) / 2`` spanning the whole swing. ``w0 =
+  swing_window[0]`` (0.1) if the sole's path crosses an edge up (a riser ahead: the foot rises
+  before travelling), ``w1 = swing_window[1]`` (0.2) if it crosses an edge down (the foot comes
+  down almost vertically). Why these numbers: with a 20 mm bump, 30 mm / 125 mm stairs up leave
+  the toe 17 mm below the riser's edge without the first window; 15 mm / 100 mm stairs down leave
+  the heel 9 mm above a 15 mm edge with 0.1 and 21 mm with 0.2; a longer first window keeps the
+  rear foot back while the CoM moves on, and its ankle passes -60 deg. The bump ``h`` starts at
+  ``swing_height`` and grows by 5 mm until the sole's lowest point stays at least half the
+  nominal bump above the terrain over phases 0.1-0.9. Ankle roll and pitch go sinusoidally (over
+  the travel) from lift-off to the landing footstep's (the terrain's gradient there). A level
+  swing is exactly the flat-ground raised cosine.
+* **Swing up: heel-off and early rise** (a swing landing higher than it lifts off: stairs up,
+  upslopes). Without them the rear leg runs out of range on 30 mm / 125 mm stairs and the 15 deg
+  upslope (over the whole walk, limits ignored: ankle pitch -77 deg against -60, hip pitch -87
+  against -81, ankle roll 27 against 24, reach 2.5 mm short), because the rear foot rises
+  *behind* the hip with its sole level (or toe up, on a slope) and the swing leg folds under a
+  clearance bump grown to 60-85 mm. So, as human climbers do:
+
+  - the foot pitches toe-down about its front pads (:func:`swing.pitch_about`, the pads stay
+    put), heel up, by a C1 bump (:func:`swing.toe_off_bump`) that starts ``heel_off_share``
+    (0.1) of the swing's duration *before lift-off* (in the double support, when the ZMP is
+    already on the front foot), peaks at ``swing_toe_peak`` (0.28) of the swing with the sole
+    ``swing_toe_pitch_deg`` (28 deg) toe-down from the horizontal, and is gone by
+    ``swing_toe_end`` (0.7), before the landing orientation is approached;
+  - the vertical travel is done by ``swing_rise_end`` (0.45) of the swing
+    (:func:`swing.terrain_swing_positions`), so the clearance bump stays at ``swing_height``;
+  - the CoM rises ``swing_up_com_lift`` (15 mm) more during the single support, ``sin^2`` over
+    it (:func:`zmpbench.sim.com_height.com_height_schedule`), so the swing leg folds less.
+
+  Why these numbers: without the CoM lift, 28 deg at a 0.28 peak is the only toe pitch that
+  leaves every joint in range over whole walks of the stairs up, the 15 deg upslope and the
+  transition, by 0.06-0.1 deg on the swing leg's ankle roll (24 deg: the sole pitched toe-down
+  under a folded leg leaning sideways over the stance foot), and a transition of 0.15 m slopes
+  still fails by 1.4 deg; 30 deg at 0.25 leaves the ankle pitch 0.6 deg short on the stairs,
+  26 deg at 0.25 the ankle roll on the slopes. A CoM lift of 10 mm leaves every joint of those
+  walks, of 7.5 mm rough tiles and of the downward terrains 0.57 deg or more in range, 15 mm
+  1.1 deg or more on the swings up (more does not help: the stance legs limit then). Measured
+  walks are in ``docs/terrain.md``.
+* **Swing down** keeps the sole's toe-down pitch of 10 deg (:data:`DOWN_SWING_TOE_PITCH_DEG`)
+  times :func:`swing.toe_off_bump` (peak at 30 % of the swing, zero at both ends, about the
+  sole centre):
+  the rear foot leaving a higher tread or a slope passes -60 deg otherwise. Its CoM rises
+  ``swing_down_com_lift`` (5 mm) more over the single support, ``sin^2`` like a swing up's:
+  the stance hip then leans less for the same lateral sway. Without it the MPC's wider sway
+  takes the left hip roll to -15.006 deg (limit -15) on the 15 deg downslope; with 5 mm every
+  generator keeps 0.2 deg or more there (the convolution sum 0.9 deg, from 0.57), with 10 mm
+  the stance leg's reach comes within 0.4 mm.
+
+:class:`FeetPlanning` is the part of the
 :class:`~zmpbench.sim.controller.WalkingController` that does this; it reads the controller's
 plan, phase times, segment frames, terrain and swing settings.
 """
@@ -21,7 +73,7 @@ from zmpbench.frames import Frame, matrix_rpy
 from zmpbench.sim import swing
 
 FEET = ("left", "right")
-#: Toe-down pitch added to a swing down or across at 30 % of the swing [deg] (controller docstring).
+#: Toe-down pitch added to a swing down or across at 30 % of the swing [deg] (module docstring).
 DOWN_SWING_TOE_PITCH_DEG = 10.0
 #: Swing phase at which that pitch peaks.
 DOWN_SWING_TOE_PEAK = 0.3

@@ -6,7 +6,7 @@
   so the feet (:class:`~zmpbench.sim.feet.FeetPlanning`) swing to and land where it said, and the
   walk's ZMP reference and support polygons become those of its footsteps.
 * ``varies_height``: the CoM target's height is the generator's (above each segment's T origin)
-  instead of the controller's :func:`~zmpbench.sim.controller.com_height_schedule`, and the
+  instead of the controller's :func:`~zmpbench.sim.com_height.com_height_schedule`, and the
   "ZMP shift from vertical CoM motion" (:func:`planned_height_zmp_error`) is the exact point-mass
   ZMP of the commanded CoM minus the generator's own model ZMP: what is left of the vertical
   motion's effect once the generator has accounted for it. It is evaluated at the generator's

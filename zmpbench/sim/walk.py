@@ -203,7 +203,7 @@ def simulate_walk(
     Raises:
         ParameterError (or a subclass: PlanError, TerrainError, DisplayError, ...): a bad
             argument or setting, named, before anything is planned or simulated; a plan longer
-            than the caps of :func:`~zmpbench.sim.controller.check_walk_size`.
+            than the caps of :func:`~zmpbench.sim.controller_checks.check_walk_size`.
     """
     t_start = time.perf_counter()
     if controller_options is not None and not isinstance(controller_options, Mapping):

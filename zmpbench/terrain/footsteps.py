@@ -137,7 +137,7 @@ def pair_reachable(
     The CoM is put at each phase of ``phases`` of the way from the rear to the front sole centre
     along the walking direction (midway between them across it: the lateral sway is left out),
     at the controller's double-support height (``H`` above the lower foot plus
-    ``rise_fraction`` of the height difference, :func:`zmpbench.sim.controller.com_height_schedule`),
+    ``rise_fraction`` of the height difference, :func:`zmpbench.sim.com_height.com_height_schedule`),
     the pelvis at the standing pose's CoM offset and tilt (``robot.walking_com_height``), and both
     legs are solved by the closed-form IK. Returns the first
     :class:`~zmpbench.robots.UnreachableError` limit met (e.g. ``"reach"``,
@@ -360,7 +360,7 @@ def terrain_plan(
     jerk bound, Eqs. 9-12) on :func:`plan_footsteps` (or on the explicit ``footsteps``).
 
     ``com_height`` [m] is the H of the DSP bound (default: the walking crouch's,
-    :func:`zmpbench.sim.controller.walking_com_height`); ``placement`` goes to
+    :func:`zmpbench.sim.com_height.walking_com_height`); ``placement`` goes to
     :func:`plan_footsteps`.
     """
     from zmpbench.sim.controller import walking_com_height
