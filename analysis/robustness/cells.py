@@ -22,6 +22,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any
 
+from analysis.robustness.bisection import GALLOP_RATIO, GUESS_FACTOR
 from zmpbench.checks import as_float, integer
 from zmpbench.errors import ParameterError
 from zmpbench.sim.disturbances import PHASES
@@ -70,7 +71,9 @@ class StudyConfig:
         terrains: ``"standing"`` and/or registered terrain names.
         phases: onset phases among ``PHASES`` (walking terrains only).
         directions: push directions [deg], each in [0, 360), distinct.
-        bracket: (low, high) of the bisection [N s]. rel_tol, abs_tol: its tolerance.
+        bracket: (low, high) of the search [N s]. rel_tol, abs_tol: its tolerance.
+        search: ``"guided"`` (from ``guess_factor`` x the cell's impulsive bound, galloping by
+            ``gallop_ratio``) or ``"bisection"`` (plain); :mod:`analysis.robustness.bisection`.
         duration: of each push [s]. engine: the physics engine. stabilizer: the stabilizer of
             mode ``"stabilizer"``. n_steps: steps of the flat walk.
         random: the random disturbance sets, or None.
@@ -85,6 +88,9 @@ class StudyConfig:
     bracket: tuple[float, float] = (0.1, 6.0)
     rel_tol: float = 0.05
     abs_tol: float = 0.05
+    search: str = "guided"
+    guess_factor: float = GUESS_FACTOR
+    gallop_ratio: float = GALLOP_RATIO
     duration: float = 0.1
     engine: str = "mujoco"
     stabilizer: str = "com_zmp"
@@ -92,7 +98,12 @@ class StudyConfig:
     random: RandomSets | None = field(default_factory=RandomSets)
 
     def __post_init__(self) -> None:
-        from analysis.robustness.bisection import check_bracket
+        from analysis.robustness.bisection import (
+            check_bracket,
+            check_guess_factor,
+            check_ratio,
+            search_method,
+        )
         from zmpbench.registry import list_generators
         from zmpbench.sim.settings import ENGINES
         from zmpbench.sim.stabilizer import list_stabilizers
@@ -119,6 +130,9 @@ class StudyConfig:
             raise ParameterError("rel_tol", self.rel_tol, "in [0, 1)")
         if not 0.0 < self.abs_tol <= self.bracket[1] - self.bracket[0]:
             raise ParameterError("abs_tol", self.abs_tol, "in (0, high - low] N s")
+        search_method(self.search)
+        object.__setattr__(self, "guess_factor", check_guess_factor(self.guess_factor))
+        object.__setattr__(self, "gallop_ratio", check_ratio(self.gallop_ratio))
         if not 0.0 < self.duration <= 0.5:
             raise ParameterError("duration", self.duration, "in (0, 0.5] s")
         if self.engine not in ENGINES:

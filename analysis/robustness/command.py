@@ -25,6 +25,15 @@ def _list(text: str | None, kind: type = str) -> tuple | None:
     return tuple(items)
 
 
+def _number(flag: str, text: str) -> float:
+    from zmpbench.errors import ParameterError
+
+    try:
+        return float(text)
+    except ValueError:
+        raise ParameterError(flag, text, "a number") from None
+
+
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--preset", default="ci", choices=("ci", "full"),
                    help="ci: a few standing cells (tests); full: the issue's table (default ci)")  # fmt: skip
@@ -34,6 +43,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--phases", default=None, metavar="double_support,early_single,...")
     p.add_argument("--directions", default=None, metavar="0,45,...", help="push directions [deg]")
     p.add_argument("--bracket", default=None, metavar="LOW,HIGH", help="bisection bracket [N s]")
+    p.add_argument("--search", default=None, choices=("guided", "bisection"),
+                   help="guided: from the cell's bound x --guess-factor, galloping by "
+                   "--gallop-ratio (default); bisection: plain, from the bracket's ends")  # fmt: skip
+    p.add_argument("--guess-factor", default=None, metavar="F",
+                   help="guided search's first impulse = F x the impulsive bound (default 1)")  # fmt: skip
+    p.add_argument("--gallop-ratio", default=None, metavar="R",
+                   help="guided search's gallop step, a ratio > 1 (default 1.19)")  # fmt: skip
     p.add_argument("--engine", default=None, choices=("pybullet", "mujoco"))
     p.add_argument("--no-random", action="store_true", help="skip the random disturbance sets")
     p.add_argument("--executor", choices=("serial", "process", "dask"), default="process")
@@ -56,6 +72,12 @@ def config_from(args: argparse.Namespace) -> Any:
         changes["bracket"] = b
     if args.engine is not None:
         changes["engine"] = args.engine
+    if args.search is not None:
+        changes["search"] = args.search
+    for name in ("guess_factor", "gallop_ratio"):
+        text = getattr(args, name)
+        if text is not None:
+            changes[name] = _number(f"--{name.replace('_', '-')}", text)
     if args.no_random:
         changes["random"] = None
     return preset(args.preset, **changes)

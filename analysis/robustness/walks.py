@@ -1,13 +1,14 @@
-"""The walks of the study: one group's bisections from one saved state (:func:`run_group`).
+"""The walks of the study: one group's searches from one saved state (:func:`run_group`).
 
 Each group (generator, mode, terrain, phase) plans its walk once, runs it unpushed up to two
 physics steps before the push's onset and saves the state there
 (:class:`~zmpbench.sim.walk_session.WalkSession`). The unpushed walk is then run over the
 survival window (a walk that falls without a push makes no cell: ``status = "unpushed_fails"``);
-every bisection walk of every pending direction restores the state, sets its push and runs to
+every search walk of every pending direction restores the state, sets its push and runs to
 the end of the window (push end + 3 s): survived = no fall, no IK stop, no generator failure;
 what ended the smallest walk not survived is recorded apart (``failed_by``: ``fall``, ``ik``,
-``generator``).
+``generator``). The search is the configuration's (``StudyConfig.search``): guided from
+``guess_factor`` x the cell's impulsive bound (default), or plain bisection.
 """
 
 from __future__ import annotations
@@ -142,18 +143,20 @@ def run_group(task: tuple[StudyConfig, dict[str, Any], tuple[float, ...]]) -> li
             w0, s0 = walk.walks, walk.sim_s
             bound, dist = walk.bound(d)
             finite = bound * walk.finite_factor
+            guess = config.guess_factor * bound if config.search == "guided" else None
             row = {"key": cell_key(dict(group, direction_deg=d)), **group, "direction_deg": d,
                    "engine": config.engine, "step": walk.step, "onset_s": round(walk.start, 6),
                    "bracket_low": config.bracket[0], "bracket_high": config.bracket[1],
                    "bound_ns": bound, "bound_finite_ns": finite, "capture_distance_m": dist,
-                   "unpushed": unpushed.kind}  # fmt: skip
+                   "unpushed": unpushed.kind, "search": config.search,
+                   "guess_ns": guess}  # fmt: skip
             if unpushed.kind != "ok":
                 row.update(impulse_ns=None, upper_ns=None, status="unpushed_fails",
                            failed_by=unpushed.kind, above_bound=None,
                            above_finite_bound=None)  # fmt: skip
             else:
                 b = largest_survived(walk.survives(d), *config.bracket, config.rel_tol,
-                                     config.abs_tol)  # fmt: skip
+                                     config.abs_tol, guess, config.gallop_ratio)  # fmt: skip
                 row.update(impulse_ns=b.value, upper_ns=b.upper, status=b.status,
                            failed_by=b.failed_by, above_bound=bool(b.value > bound + 1e-9),
                            above_finite_bound=bool(b.value > finite + 1e-9),
