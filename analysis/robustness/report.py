@@ -116,12 +116,15 @@ def render(config: StudyConfig, bis: Sequence[dict], rnd: Sequence[dict], plots:
     cpu = sum(r.get("cpu_s", 0.0) for r in bis) + sum(
         r.get("group_cpu_s", 0.0) - r.get("cpu_s", 0.0) for r in bis if "group_cpu_s" in r
     )
+    search = ("plain bisection" if config.search == "bisection" else
+              f"guided search (from {config.guess_factor:g} x the bound, galloping by "
+              f"{config.gallop_ratio:g}, then bisection)")  # fmt: skip
     lines = [
         "# Push recovery: the largest impulse survived", "",
-        f"Engine {config.engine}; push at the pelvis for {config.duration:g} s; bisection in "
+        f"Engine {config.engine}; push at the pelvis for {config.duration:g} s; {search} in "
         f"[{config.bracket[0]:g}, {config.bracket[1]:g}] N s to max({config.rel_tol:.0%}, "
         f"{config.abs_tol:g} N s); survived = no fall, IK stop or generator failure within 3 s "
-        "after the push ends; every bisection walk starts from a state saved just before the "
+        "after the push ends; every search walk starts from a state saved just before the "
         "push. Bound: m omega d, the ankle strategy's limit (standing: ZMP at the feet's "
         "midpoint, the pads' hull; walking: the planned capture point and the support polygon "
         "at the onset). Modes: open_loop, replan (from the measured CoM), stabilizer "
