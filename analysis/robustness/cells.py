@@ -1,7 +1,7 @@
 """What the robustness study runs: its configuration (:class:`StudyConfig`, checked), the two
 presets (:data:`PRESETS`), the feedback modes and the tasks it splits into.
 
-A **cell** is one generator x mode x terrain x onset phase x push direction: one bisection
+A **cell** is one generator x mode x terrain x onset phase x push direction: one search
 (:mod:`analysis.robustness.bisection`). A **group** is a cell without its direction: its walks
 share one saved state just before the push, so a task bisects every pending direction of one
 group. A **random task** is one seed of the random disturbance sets of one generator x mode x
