@@ -13,10 +13,17 @@ one that survives ``high`` gives ``high`` (``"above_bracket"``: at least that); 
   a limit near 2 N s).
 * ``"guided"`` (a guess): the guess, clipped into ``[low, high]``, is walked first; from it the
   search gallops outward by ``ratio`` (up while survived: ``x ratio``; down while not:
-  ``/ ratio``; never past ``low`` or ``high``) until a survived and a failed impulse are
-  neighbours, then halves as above. A guess within a few ``ratio`` of the limit takes 4-6 walks;
-  the ends are walked only when the gallop reaches them (or after ``MAX_EVALUATIONS - 1``
-  gallop steps, when the search jumps to the end it gallops towards).
+  ``/ ratio``; never past ``low`` or ``high``; the ratio is squared after the third step, so a
+  guess far off costs a few walks, not dozens) until a survived and a failed impulse are
+  neighbours, then halves as above. A guess within 30 % of the limit takes 4-6 walks, never more
+  than plain bisection on [0.1, 6] N s (``tests/analysis/test_robustness_search.py``); the ends
+  are walked only when the gallop reaches them (or after ``MAX_EVALUATIONS // 2`` walks, when it
+  jumps to the end it gallops towards). A guess at or below ``low`` (a bound of 0) gives the
+  plain bisection.
+
+Where survival is not monotone (``docs/robustness.md``: some walking cells) the two searches may
+stop on different survive/fall transitions; each answer is a survived impulse with a failed one
+within the stopping width above it.
 """
 
 from __future__ import annotations
