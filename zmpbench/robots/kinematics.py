@@ -20,6 +20,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from zmpbench.frames import rot_x, rot_y, rot_z
+from zmpbench.robots import body_com
 from zmpbench.robots.base import Side, UnreachableError
 from zmpbench.robots.model import (
     LEG_JOINT_SUFFIXES,
@@ -82,6 +83,7 @@ class LegKinematics:
         self.links: tuple[LinkSpec, ...] = build_links(description)
         self.joint_names: tuple[str, ...] = joint_names(self.links)
         self.total_mass: float = float(sum(lk.mass for lk in self.links))
+        self._com_plan = body_com.com_plan(self.links)
         self._thigh = description.thigh
         self._shank = description.shank
         self._ankle_to_sole = description.ankle_to_sole
@@ -322,7 +324,16 @@ class LegKinematics:
     def whole_body_com(
         self, q: Mapping[str, float] | None = None, base: np.ndarray | None = None
     ) -> np.ndarray:
-        """Mass-weighted whole-body CoM (m) in ROOT (or world, given the ROOT pose ``base``)."""
+        """Mass-weighted whole-body CoM (m) in ROOT (or world, given the ROOT pose ``base``):
+        :func:`zmpbench.robots.body_com.whole_body_com`, equal to
+        :meth:`whole_body_com_reference` bit for bit."""
+        return body_com.whole_body_com(self._com_plan, q, base)
+
+    def whole_body_com_reference(
+        self, q: Mapping[str, float] | None = None, base: np.ndarray | None = None
+    ) -> np.ndarray:
+        """:meth:`whole_body_com` from :meth:`link_poses` (its first form): the reference the
+        faster one is tested against (the same CoM, bit for bit)."""
         frames = self.link_poses(q, base)
         total = 0.0
         acc = np.zeros(3)

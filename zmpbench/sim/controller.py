@@ -271,7 +271,7 @@ class WalkingController(FeetPlanning):
 
     def sole_pose(self, foot: str, t: float) -> np.ndarray:
         """The commanded sole-centre pose (4x4, world) of ``foot`` at time ``t`` [s]."""
-        pos, rot = self.feet_poses(np.array([float(t)]))[foot]
+        pos, rot = self.foot_pose_at(foot, t)  # = feet_poses(np.array([t]))[foot], bit for bit
         out = np.eye(4)
         out[:3, :3], out[:3, 3] = rot[0], pos[0]
         return out

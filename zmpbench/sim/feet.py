@@ -214,14 +214,23 @@ class FeetPlanning:
         bump = swing.toe_off_bump(u, -self.heel_off_share, self.swing_toe_peak, self.swing_toe_end)
         return self.toe_off_amplitude(j) * bump
 
-    def _swing_pose(self, j: int, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """World sole-centre positions (n, 3) and rotations (n, 3, 3) of swing ``j`` at phases
-        ``u``, computed in the step's T frame (module docstring)."""
+    def _swing_ends(self, j: int) -> tuple[Frame, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Swing ``j``'s frame T, lift-off and landing angles in T, lift-off and landing
+        positions in T (what :meth:`_swing_pose` starts from)."""
         fs = self.plan.footsteps
         src, dst = fs[j], fs[j + 2]
         frame, a0, a1 = self._swing_angles_t(j)
         p0 = frame.from_world(np.asarray(src.position))
         p1 = frame.from_world(np.asarray(dst.position))
+        return frame, a0, a1, p0, p1
+
+    def _swing_pose(
+        self, j: int, u: np.ndarray, ends: tuple | None = None, toe_amplitude: float | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """World sole-centre positions (n, 3) and rotations (n, 3, 3) of swing ``j`` at phases
+        ``u``, computed in the step's T frame (module docstring). ``ends``: its
+        :meth:`_swing_ends` and ``toe_amplitude`` its :meth:`toe_off_amplitude`, if known."""
+        frame, a0, a1, p0, p1 = self._swing_ends(j) if ends is None else ends
         h, window = self.swing_shapes[j]
         if window is None:
             path = swing.swing_positions(p0, p1, h, u)
@@ -232,9 +241,14 @@ class FeetPlanning:
         ang = swing.swing_angles(a0, a1, v)
         if self.is_swing_up(j):
             path = swing.terrain_swing_positions(p0, p1, h, uu, window, self.swing_rise_end)
-            path, rot = swing.pitch_about(
-                path, rpy_matrices(ang), self.toe_off_profile(j, uu), self.toe_pivot
-            )
+            if toe_amplitude is None:
+                toe = self.toe_off_profile(j, uu)
+            else:  # toe_off_profile's product, its amplitude known
+                bump = swing.toe_off_bump(
+                    uu, -self.heel_off_share, self.swing_toe_peak, self.swing_toe_end
+                )
+                toe = toe_amplitude * bump
+            path, rot = swing.pitch_about(path, rpy_matrices(ang), toe, self.toe_pivot)
             return frame.to_world(path), frame.rotation @ rot
         path = swing.terrain_swing_positions(p0, p1, h, uu, window)
         bump = swing.toe_off_bump(uu, 0.0, DOWN_SWING_TOE_PEAK, 1.0)
@@ -290,4 +304,66 @@ class FeetPlanning:
                     continue
                 pos[during], rot[during] = self._swing_pose(j, u_all[during])
             out[foot] = (pos, rot)
+        return out
+
+    def foot_pose_at(self, foot: str, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """``feet_poses(np.array([t]))[foot]``, bit for bit (position (1, 3), rotation
+        (1, 3, 3)), for the estimator's one sole at one time (:meth:`sole_pose`, at every 5 ms
+        knot): the same operations on the same one-row arrays for the swings whose rules change
+        the pose at ``t``, and what does not depend on ``t`` (the rest poses, each swing's ends
+        and toe-off amplitude) computed once per plan."""
+        tt = np.array([float(t)])
+        t = float(tt[0])
+        consts = self._foot_constants()
+        pos, rot = consts["rest"][foot]
+        share = self.heel_off_share
+        for j, t_lift, t_land, up in consts["swings"][foot]:
+            if t >= t_land:
+                pos, rot = consts["landed"][j]
+                continue
+            heel = share > 0 and up and t < t_lift
+            if not (heel or t_lift <= t):
+                continue
+            u = (tt - t_lift) / (t_land - t_lift)
+            if heel and u[0] >= -share:  # the heel-off (feet_poses)
+                toe = consts["toe"][j] * swing.toe_off_bump(
+                    u, -share, self.swing_toe_peak, self.swing_toe_end
+                )
+                pos, rot = swing.pitch_about(pos, rot, toe, self.toe_pivot)
+            if t_lift <= t:
+                pos, rot = self._swing_pose(j, u, consts["ends"][j], consts["toe"][j])
+        return pos.copy(), rot.copy()
+
+    def _foot_constants(self) -> dict:
+        """:meth:`foot_pose_at`'s poses and swing data that do not depend on the time, for the
+        current plan and segment frames."""
+        self.segment_frames()  # fills _segments, the frames of the current plan
+        segments = self._segments
+        cached = getattr(self, "_foot_cache", None)
+        if cached is not None and cached[0] is self.plan and cached[1] is segments:
+            return cached[2]
+        fs = self.plan.footsteps
+        b = self.phase_times
+        rest, swings = {}, {}
+        for foot in FEET:
+            first = fs[next(i for i in (0, 1) if fs[i].foot == foot)]
+            pos = np.tile(np.asarray(first.position), (1, 1))
+            rest[foot] = (pos, rpy_matrices(np.tile([first.roll, first.pitch, first.yaw], (1, 1))))
+            swings[foot] = [
+                (j, float(b[2 * j + 2]), float(b[2 * j + 3]), self.is_swing_up(j))
+                for j in range(self.plan.n_swings)
+                if fs[j + 2].foot == foot
+            ]
+        landed, ends, toe = {}, {}, {}
+        for j in range(self.plan.n_swings):
+            dst = fs[j + 2]
+            pos = np.empty((1, 3))
+            rot = np.empty((1, 3, 3))
+            pos[0] = dst.position
+            rot[0] = rpy_matrices(np.array([[dst.roll, dst.pitch, dst.yaw]]))[0]
+            landed[j] = (pos, rot)
+            ends[j] = self._swing_ends(j)
+            toe[j] = self.toe_off_amplitude(j) if self.is_swing_up(j) else None
+        out = {"rest": rest, "swings": swings, "landed": landed, "ends": ends, "toe": toe}
+        self._foot_cache = (self.plan, segments, out)
         return out
