@@ -192,3 +192,26 @@ def test_an_ankle_offset_past_the_joint_range_is_an_ik_stop():
     assert not res.completed and not res.fell
     assert res.fall_reason.startswith("ik:")
     assert "rleg_ankle_roll" in res.fall_reason and "stabilizer" in res.fall_reason
+
+
+def test_pad_filter_is_its_numpy_form_bit_for_bit():
+    """The per-step pad filter on floats (``_filter_pads``) and its numpy form give the same
+    wrenches and foot frames, bit for bit, over random feet, turns and loads."""
+    rng = np.random.default_rng(3)
+    fast, ref = _stabilizer(), _stabilizer()
+    for k in range(3000):
+        yaw = rng.uniform(-math.pi, math.pi, 2)
+        pos = np.zeros((8, 3))
+        for foot in range(2):
+            c, s = math.cos(yaw[foot]), math.sin(yaw[foot])
+            turned = PADS @ np.array([[c, s], [-s, c]])
+            pos[4 * foot : 4 * foot + 4, :2] = turned + rng.normal(0.0, 0.1, 2)
+            pos[4 * foot : 4 * foot + 4, 2] = rng.normal(0.0, 0.01)
+        forces = np.abs(rng.normal(0.0, 10.0, 8)) * (rng.uniform(size=8) > 0.3)
+        a = 1.0 if k == 0 else float(rng.uniform(0.0, 1.0))
+        fast._filter_pads(forces, pos, a)
+        ref._filter_pads_reference(forces, pos, a)
+        assert fast._wrench.tobytes() == ref._wrench.tobytes()
+        for got, want in zip(fast._frames, ref._frames, strict=True):
+            assert all(g.tobytes() == w.tobytes() for g, w in zip(got, want, strict=True))
+    assert np.all(fast._wrench[:, 0] > 0.0)  # loaded feet were filtered

@@ -199,10 +199,36 @@ class LipmTrackingStabilizer(Stabilizer):
             self._filter_pads(pad_forces, pad_positions, a)
 
     def _filter_pads(self, pad_forces, pad_positions, a: float) -> None:
+        """Each foot's pads' centre, forward (rear pads -> front pads) and left axes, force and
+        first moment about the centre, filtered by ``a``. At every physics step, so on Python
+        floats where numpy would round alike (the means, sums and the filter: elementwise or
+        summed in order, as numpy's reductions over a few rows do) and numpy's products where
+        BLAS rounds differently (the norm's and the moments' dot products): equal to the
+        numpy form bit for bit (``tests/sim/test_stabilizer_lipm.py``)."""
+        f = np.asarray(pad_forces, dtype=float)
+        xy = np.asarray(pad_positions, dtype=float)[:, :2].tolist()
+        n = f.size // 2
+        # pads: left foot first, then right; rows of theta and the wrenches: right, then left
+        for i, lo in ((1, 0), (0, n)):
+            ff, pts = f[lo : lo + n], xy[lo : lo + n]
+            cx, cy = _mean(pts)
+            (fx, fy), (rx, ry) = _mean(pts[:2]), _mean(pts[2:])
+            ax = np.array([fx - rx, fy - ry])
+            ax = ax / math.sqrt(ax.dot(ax))  # np.linalg.norm's sqrt(x . x)
+            ux, uy = ax.tolist()
+            ay = np.array([-uy, ux])
+            rel = np.array([[x - cx, y - cy] for x, y in pts])
+            total, m0, m1 = _sum(ff.tolist()), ff @ (rel @ ax), ff @ (rel @ ay)
+            w = self._wrench[i].tolist()
+            self._wrench[i] = [w[0] + a * (total - w[0]), w[1] + a * (m0 - w[1]),
+                               w[2] + a * (m1 - w[2])]  # fmt: skip
+            self._frames[i] = (np.array([cx, cy]), ax, ay)
+
+    def _filter_pads_reference(self, pad_forces, pad_positions, a: float) -> None:
+        """:meth:`_filter_pads` in numpy (its first form), the reference it is tested against."""
         f = np.asarray(pad_forces, dtype=float)
         pos = np.asarray(pad_positions, dtype=float)
         n = f.size // 2
-        # pads: left foot first, then right; rows of theta and the wrenches: right, then left
         for i, (ff, pp) in ((1, (f[:n], pos[:n])), (0, (f[n:], pos[n:]))):
             centre = pp[:, :2].mean(axis=0)
             ax = pp[:2, :2].mean(axis=0) - pp[2:, :2].mean(axis=0)  # rear pads -> front pads
@@ -232,3 +258,18 @@ class LipmTrackingStabilizer(Stabilizer):
             err = force * goal - moment  # tau_d - tau, as first moments in the foot frame
             rate = np.array([err[0], -err[1]]) / d
             self.theta[i] = self.theta[i] + h * (rate + relax)
+
+
+def _sum(values: list[float]) -> float:
+    """The sum in order from the first value (numpy's sum of a few values, its mean's over
+    rows)."""
+    out = values[0]
+    for v in values[1:]:
+        out += v
+    return out
+
+
+def _mean(points: list[list[float]]) -> tuple[float, float]:
+    """The mean of (x, y) points, as numpy's ``mean(axis=0)``: summed in order, divided."""
+    n = len(points)
+    return _sum([p[0] for p in points]) / n, _sum([p[1] for p in points]) / n
