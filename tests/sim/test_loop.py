@@ -139,3 +139,26 @@ def test_sensor_zmp_after_the_loop_is_the_per_step_formula() -> None:
         want = f @ positions[k][loaded, :2] / f.sum()
         np.testing.assert_allclose(zmp[k], want, rtol=1e-14, atol=1e-16)
     assert np.isnan(zmp[:2]).all() and not contact[2, 0] and contact[2, 1]
+
+
+def test_the_online_plan_com_lookup_is_the_spline_at_each_time() -> None:
+    """``OnlineTargets.com_at`` reads the plan's CoM spline at the knots and physics steps from
+    one evaluation of all of them: each value is the spline's at that one time, bit for bit; a
+    time not looked up is evaluated; a snapshot's deep copy shares the table."""
+    import copy
+
+    from zmpbench.sim.controller import WalkingController
+    from zmpbench.sim.loop import OnlineTargets
+
+    ctrl = WalkingController(short_plan(), "convolution_sum", settings=WalkSettings())
+    times = (np.arange(int(ctrl.plan.duration / ctrl.physics_dt) + 300) + 1) * ctrl.physics_dt
+    targets = OnlineTargets(ctrl, replan=False, times=times)
+    end = float(ctrl.reference.times[-1])
+    probes = [*times[::7].tolist(), *ctrl.all_knot_times[::3].tolist(), 0.12345, end + 1.0]
+    for t in probes:
+        want = ctrl.com_spline(min(max(t, 0.0), end))
+        got = targets.com_at(t)
+        assert got.tobytes() == want.tobytes(), t
+        got[0] += 1.0  # a new array each time: the table is not changed through it
+        assert targets.com_at(t).tobytes() == want.tobytes()
+    assert copy.deepcopy(targets)._plan_com is targets._plan_com

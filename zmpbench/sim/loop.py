@@ -64,8 +64,9 @@ class OnlineTargets:
     do not move the feet (planned once, before the walk: ``docs/generators/herdt_mpc.md``).
     """
 
-    def __init__(self, ctrl: Any, replan: bool) -> None:
+    def __init__(self, ctrl: Any, replan: bool, times: np.ndarray | None = None) -> None:
         self.ctrl = ctrl
+        self._plan_com = _PlanCom(ctrl, times)
         self.velocity_from_plan = ctrl.settings.feedback.replan_velocity == "plan"
         self.replan_enabled = replan
         traj = ctrl.trajectory
@@ -157,16 +158,20 @@ class OnlineTargets:
 
     def com_at(self, t: float) -> np.ndarray:
         """The CoM command (3,) [m] at time ``t``."""
-        ctrl = self.ctrl
-        tt = min(max(t, 0.0), float(ctrl.reference.times[-1]))
-        plan = ctrl.com_spline(tt)
+        tt = min(max(t, 0.0), self._plan_com.end)
+        plan = self._plan_com.at(tt)
         j = min(int(math.floor(tt / self.dt + 1e-9)), self.n - 1)
         if self.replanned_from is None or j < self.replanned_from:
             return plan
         r = self.rows
         tau = tt - j * self.dt
-        xy = r["com"][j] + r["vel"][j] * tau + r["acc"][j] * tau**2 / 2 + r["jerk"][j] * tau**3 / 6
-        return np.array([xy[0], xy[1], plan[2]])
+        t2, t3 = tau**2, tau**3
+        # c + v tau + a tau^2 / 2 + u tau^3 / 6 per axis, in the order numpy's rows added it
+        (c0, c1), (v0, v1) = r["com"][j].tolist(), r["vel"][j].tolist()
+        (a0, a1), (u0, u1) = r["acc"][j].tolist(), r["jerk"][j].tolist()
+        x = c0 + v0 * tau + a0 * t2 / 2 + u0 * t3 / 6
+        y = c1 + v1 * tau + a1 * t2 / 2 + u1 * t3 / 6
+        return np.array([x, y, plan[2]])
 
     # -- online IK ------------------------------------------------------------------------------
     def knot_q(
@@ -220,6 +225,33 @@ class OnlineTargets:
         q0, q1 = self.knot_q(i, stabilize, offsets), self.knot_q(i + 1, stabilize, offsets)
         u = (t - i * ik_dt) / ik_dt
         return q0 + (q1 - q0) * u, (q1 - q0) / ik_dt
+
+
+class _PlanCom:
+    """The plan's CoM spline (``ctrl.com_spline``) at times ``tt`` in [0, end of the
+    reference], read at every physics step and IK knot by :meth:`OnlineTargets.com_at`: its
+    values at the IK knots and at ``times`` (the loop's physics steps, clipped) are evaluated
+    once, in one call (a spline evaluates each point on its own, so these are its values at each
+    time bit for bit), and looked up by time; any other time is evaluated as it comes.
+    Read-only once made: a deep copy of the loop's state (a snapshot) shares it."""
+
+    def __init__(self, ctrl: Any, times: np.ndarray | None) -> None:
+        self.spline = ctrl.com_spline
+        self.end = float(ctrl.reference.times[-1])
+        parts = [np.asarray(ctrl.all_knot_times, dtype=float)]
+        if times is not None:
+            parts.append(np.asarray(times, dtype=float))
+        at = np.clip(np.concatenate(parts), 0.0, self.end)
+        self._values = self.spline(at)
+        self._row = {t: i for i, t in enumerate(at.tolist())}
+
+    def __deepcopy__(self, memo: dict) -> _PlanCom:
+        return self
+
+    def at(self, tt: float) -> np.ndarray:
+        """``spline(tt)`` (3,), a new array."""
+        row = self._row.get(tt)
+        return self.spline(tt) if row is None else self._values[row].copy()
 
 
 def sensor_zmp(

@@ -71,7 +71,7 @@ class WalkLoop:
         self.times = (np.arange(n) + 1) * dt
         self.replan = replan = settings.feedback.mode == "replan"
         self.online = online = replan or not stabilizer.is_identity
-        self.targets = OnlineTargets(ctrl, replan) if online else None
+        self.targets = OnlineTargets(ctrl, replan, self.times) if online else None
         if online:
             stabilizer.attach(ctrl.robot, self.targets.pose_com)
         self.observes = online and stabilizer.observes_pads
