@@ -298,7 +298,8 @@ class MuJoCoWorld(World):
                 self._servo_torques()
             else:  # every servo engaged: their rows come first, in joint order
                 self._tau[:] = d.efc_force[:nj]
-            if maximum.reduce(self._tau) > tau_max or minimum.reduce(self._tau) < -tau_max:
+            torques = self._tau.tolist()  # two builtins on floats: less than two reductions
+            if max(torques) > tau_max or min(torques) < -tau_max:
                 over = np.abs(self._tau) > tau_max
                 self._sat[over] = np.sign(self._tau[over])
                 d.eq_active[over] = 0
@@ -376,7 +377,7 @@ class MuJoCoWorld(World):
         w, x, y, z = self._qpos_all[3:7].tolist()
         xpos = self._xpos
         return Measurement(
-            forces, xpos[self._pad_bodies], xpos[self._sole_bodies],
+            forces, xpos.take(self._pad_bodies, axis=0), xpos.take(self._sole_bodies, axis=0),
             self._subtree_com[self.root].copy(), self._xipos[self.root].copy(), (x, y, z, w),
             self._qpos.copy(), self._qvel.copy(), self._tau.copy(), illegal,
         )  # fmt: skip
