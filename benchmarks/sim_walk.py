@@ -27,6 +27,14 @@ step with its servo targets), the walk's cost per physics step and the fig9 metr
 the support sole in single support, measured max jerk), so that a faster setting can be checked
 against the tolerances of issue 12 (ZMP share within +-0.2 points, jerk within +-10 %).
 
+With ``--online`` (issues 12 and 13) a table of the MuJoCo walk per control mode
+(:data:`ONLINE_MODES`: open loop, the ``lipm_tracking`` and ``com_zmp`` stabilizers, ``linear_mpc``
+re-planning): CPU seconds per walk and per physics step, and the loop's share; ``--steps N``
+walks N steps instead of the fig9 walk's 10; ``--profile K`` prints each mode's K costliest
+functions (cProfile, by own time); ``--save-arrays DIR`` writes each mode's recorded arrays
+(:data:`ARRAYS`) and ``--check-arrays DIR`` compares with them bit for bit (a speed-up must not
+move a number).
+
 Each is the median of ``--repeat`` runs (default 3) after the walk has been run once to warm up
 (imports, URDF parsing). The two runs are sequential, on an otherwise idle machine.
 """
@@ -207,6 +215,77 @@ def engine_table(generator: str, repeat: int) -> list[str]:
     return lines + [""]
 
 
+#: (label, generator, settings changes) of the ``--online`` table (all on MuJoCo).
+ONLINE_MODES: tuple[tuple[str, str, dict], ...] = (
+    ("open loop", "convolution_sum", {}),
+    ("lipm_tracking stabilizer", "convolution_sum", {"feedback.stabilizer": "lipm_tracking"}),
+    ("com_zmp stabilizer", "convolution_sum", {"feedback.stabilizer": "com_zmp"}),
+    ("replan", "linear_mpc", {"feedback.mode": "replan"}),
+)
+#: The recorded arrays ``--save-arrays`` / ``--check-arrays`` keep and compare.
+ARRAYS = ("zmp", "com", "com_target", "joint_angles", "joint_torques", "pad_forces",
+          "pad_positions", "sole_positions", "contact")  # fmt: skip
+
+
+def online_table(
+    n_steps: int, repeat: int, profile: int = 0, save: Path | None = None,
+    check: Path | None = None,
+) -> list[str]:  # fmt: skip
+    """The ``--online`` table (module docstring)."""
+    import cProfile
+    import pstats
+
+    import numpy as np
+
+    plan = paper_plan(n_steps=n_steps)
+    lines = [
+        f"## Control modes on MuJoCo (`--online`, {n_steps} steps)",
+        "",
+        f"Median of {repeat} runs after a warm-up, CPU time (`time.process_time`) of the whole "
+        "`simulate_walk` (planning, IK ahead, the loop); 2 cores shared with other work.",
+        "",
+        "| mode | generator | physics steps | CPU s per walk | CPU us per step | of which the "
+        "loop (wall) | arrays | load (1 min) |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for label, generator, changes in ONLINE_MODES:
+        settings = WalkSettings().replace({"engine": "mujoco", **changes})
+        load = os.getloadavg()[0]
+        simulate_walk(paper_plan(n_steps=1), generator, settings=settings)  # warm-up
+        cpus, runs = [], []
+        for _ in range(repeat):
+            c0 = time.process_time()
+            runs.append(simulate_walk(plan, generator, settings=settings))
+            cpus.append(time.process_time() - c0)
+        res, cpu = runs[0], statistics.median(cpus)
+        assert res.completed and not res.fell, (label, res.fall_reason)
+        n = len(res)
+        loop = statistics.median(r.timings["simulation"] for r in runs)
+        key = label.split()[0]
+        arrays = {name: np.asarray(getattr(res, name)) for name in ARRAYS}
+        verdict = "-"
+        if save is not None:
+            save.mkdir(parents=True, exist_ok=True)
+            np.savez(save / f"{key}_{n_steps}.npz", **arrays)
+            verdict = "saved"
+        if check is not None:
+            ref = np.load(check / f"{key}_{n_steps}.npz")
+            same = [np.array_equal(ref[k], v, equal_nan=True) for k, v in arrays.items()]
+            verdict = "bit-identical" if all(same) else "DIFFER"
+        lines.append(
+            f"| {label} | `{generator}` | {n} | {cpu:.2f} | {cpu / n * 1e6:.0f} | {loop:.2f} s | "
+            f"{verdict} | {load:.2f} |"
+        )
+        if profile:
+            prof = cProfile.Profile()
+            prof.enable()
+            simulate_walk(plan, generator, settings=settings)
+            prof.disable()
+            print(f"### {label}")
+            pstats.Stats(prof).sort_stats("tottime").print_stats(profile)
+    return lines + [""]
+
+
 def main(argv: list[str] | None = None) -> str:
     """Run the benchmark and write the Markdown table; returns it."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -218,8 +297,26 @@ def main(argv: list[str] | None = None) -> str:
         action="store_true",
         help="only the engine and contact-model table (sim_walk_engines.md)",
     )
+    ap.add_argument("--online", action="store_true", help="only the control-mode table")
+    ap.add_argument("--steps", type=int, default=10, help="--online: the walk's steps")
+    ap.add_argument("--profile", type=int, default=0, metavar="K", help="--online: top K")
+    ap.add_argument("--save-arrays", type=Path, default=None, metavar="DIR")
+    ap.add_argument("--check-arrays", type=Path, default=None, metavar="DIR")
     ap.add_argument("--out", type=Path, default=Path(__file__).with_name("results"))
     args = ap.parse_args(argv)
+    if args.online:
+        warnings.filterwarnings("ignore")
+        text = "\n".join([
+            "# Benchmark: the walk per control mode (`benchmarks/sim_walk.py --online`)", "",
+            f"Machine: {platform.machine()}, {os.cpu_count()} cores, Python "
+            f"{platform.python_version()}, MuJoCo {_mujoco_version()}.", "",
+            *online_table(args.steps, args.repeat, args.profile, args.save_arrays,
+                          args.check_arrays),
+        ])  # fmt: skip
+        args.out.mkdir(parents=True, exist_ok=True)
+        (args.out / f"sim_walk_online_{args.steps}.md").write_text(text)
+        print(text)
+        return text
     if args.engines:
         warnings.filterwarnings("ignore")
         text = "\n".join([

@@ -215,3 +215,26 @@ def test_pad_filter_is_its_numpy_form_bit_for_bit():
         for got, want in zip(fast._frames, ref._frames, strict=True):
             assert all(g.tobytes() == w.tobytes() for g, w in zip(got, want, strict=True))
     assert np.all(fast._wrench[:, 0] > 0.0)  # loaded feet were filtered
+
+
+def test_damping_step_is_its_numpy_form_bit_for_bit():
+    """The ankles' damping step on floats (``_damp``) and its numpy form turn the ankles by the
+    same angles, bit for bit: both feet loaded, one, none, goals inside and past the pads."""
+    rng = np.random.default_rng(4)
+    kinds = set()
+    for _ in range(2000):
+        fast, ref = _stabilizer(), _stabilizer()
+        forces, pos = _pads(rng.uniform(0.0, 9.0, 4) * (rng.uniform() > 0.2),
+                            rng.uniform(0.0, 9.0, 4) * (rng.uniform() > 0.2))  # fmt: skip
+        pos[:, :2] += rng.normal(0.0, 0.01, (8, 2))
+        theta, delta = rng.normal(0.0, 0.05, (2, 2)), rng.normal(0.0, 0.02, 2)
+        p_d = rng.normal(0.0, 0.05, 2)
+        for s in (fast, ref):
+            s._filter_pads_reference(forces, pos, 1.0)
+            s._t_obs = 0.0
+            s.theta, s.delta = theta.copy(), delta.copy()
+        fast._damp(KNOT, p_d, forces, pos)
+        ref._damp_reference(KNOT, p_d, forces, pos)
+        assert fast.theta.tobytes() == ref.theta.tobytes()
+        kinds.add(tuple(bool(w > 1.0) for w in ref._wrench[:, 0]))
+    assert kinds == {(True, True), (True, False), (False, True), (False, False)}

@@ -110,17 +110,26 @@ class LegKinematics:
         r_hip = rot_z(q1) @ rot_x(q2) @ rot_y(q3)
         r_knee = r_hip @ rot_y(q4)
         r_foot = r_knee @ rot_y(q5) @ rot_x(q6)
-        down = np.array([0.0, 0.0, -1.0])
-        p = (
-            self.hip_position(side)
-            + r_hip @ (self._thigh * down)
-            + r_knee @ (self._shank * down)
-            + r_foot @ (self._ankle_to_sole * down)
-        )
+        hip, thigh, shank, ankle = self._fk_vectors(side)
+        p = hip + r_hip @ thigh + r_knee @ shank + r_foot @ ankle
         t = np.eye(4)
         t[:3, :3] = r_foot
         t[:3, 3] = p
         return t
+
+    def _fk_vectors(self, side: str) -> tuple[np.ndarray, ...]:
+        """:meth:`leg_fk`'s constant vectors of a side: the hip position and the thigh, shank
+        and ankle-to-sole segments times (0, 0, -1), made once (read-only)."""
+        cache = self.__dict__.setdefault("_fk_cache", {})
+        out = cache.get(side)
+        if out is None:
+            down = np.array([0.0, 0.0, -1.0])
+            out = (self.hip_position(side), self._thigh * down, self._shank * down,
+                   self._ankle_to_sole * down)  # fmt: skip
+            for v in out:
+                v.setflags(write=False)
+            cache[side] = out
+        return out
 
     def leg_ik(self, side: str, pose: np.ndarray) -> np.ndarray:
         """Closed-form leg IK: the 6 angles (rad) that put the sole frame at ``pose`` (4x4, ROOT

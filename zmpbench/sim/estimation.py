@@ -131,7 +131,7 @@ class KinematicEstimator(_Estimator):
         pelvis_p = sole[:3, 3] - r_imu @ leg[:3, 3]
         base = np.eye(4)
         base[:3, :3], base[:3, 3] = r_imu, pelvis_p
-        pose = dict(zip(self.names, q, strict=True))
+        pose = dict(zip(self.names, q.tolist(), strict=True))  # floats: what the CoM reads
         return np.asarray(self.robot.whole_body_com(pose, base), dtype=float)
 
 

@@ -153,7 +153,7 @@ class OnlineTargets:
         base = np.eye(4)
         base[:3, :3] = rot
         base[:3, 3] = self.com_at(float(ctrl.all_knot_times[i])) - rot @ ctrl.com_offset
-        pose = dict(ctrl.initial_pose, **dict(zip(ctrl.leg_joint_names, q, strict=True)))
+        pose = dict(ctrl.initial_pose, **dict(zip(ctrl.leg_joint_names, q.tolist(), strict=True)))
         return np.asarray(ctrl.robot.whole_body_com(pose, base), dtype=float)
 
     def com_at(self, t: float) -> np.ndarray:

@@ -206,8 +206,11 @@ class LipmTrackingStabilizer(Stabilizer):
         BLAS rounds differently (the norm's and the moments' dot products): equal to the
         numpy form bit for bit (``tests/sim/test_stabilizer_lipm.py``)."""
         f = np.asarray(pad_forces, dtype=float)
-        xy = np.asarray(pad_positions, dtype=float)[:, :2].tolist()
         n = f.size // 2
+        if n != 4:  # the float sums below are numpy's for four pads a foot (HOAP-2's)
+            self._filter_pads_reference(pad_forces, pad_positions, a)
+            return
+        xy = np.asarray(pad_positions, dtype=float)[:, :2].tolist()
         # pads: left foot first, then right; rows of theta and the wrenches: right, then left
         for i, lo in ((1, 0), (0, n)):
             ff, pts = f[lo : lo + n], xy[lo : lo + n]
@@ -240,7 +243,32 @@ class LipmTrackingStabilizer(Stabilizer):
             self._frames[i] = (centre, ax, ay)
 
     def _damp(self, h: float, p_d: np.ndarray, forces, positions) -> None:
-        """One Euler step of both feet's damping control towards the desired ZMP ``p_d``."""
+        """One Euler step of both feet's damping control towards the desired ZMP ``p_d``: on
+        floats (elementwise, as numpy's (2,) arrays round) but the centre of pressure's two dot
+        products (BLAS's); equal to :meth:`_damp_reference` bit for bit (tested)."""
+        if self._t_obs is None:  # driven without observe(): the knot's reading, unfiltered
+            self._filter_pads(forces, positions, 1.0)
+        d, tc = self.gains["damping"], self.gains["time_constant"]
+        wrench = self._wrench.tolist()
+        loaded = [wrench[i][0] > LOADED_N for i in (0, 1)]
+        hx, hy = self._half.tolist()
+        for i in (0, 1):
+            t0, t1 = self.theta[i].tolist()
+            r0, r1 = -t0 / tc, -t1 / tc  # relax
+            if not loaded[i] or self._frames[i] is None:
+                self.theta[i] = [t0 + h * r0, t1 + h * r1]
+                continue
+            centre, ax, ay = self._frames[i]
+            force, m0, m1 = wrench[i]
+            want = centre + self.delta if all(loaded) else p_d
+            off = want - centre
+            gx, gy = float(off @ ax), float(off @ ay)
+            gx, gy = min(max(gx, -hx), hx), min(max(gy, -hy), hy)  # np.clip: the reachable CoPs
+            e0, e1 = force * gx - m0, force * gy - m1  # tau_d - tau, as first moments
+            self.theta[i] = [t0 + h * (e0 / d + r0), t1 + h * (-e1 / d + r1)]
+
+    def _damp_reference(self, h: float, p_d: np.ndarray, forces, positions) -> None:
+        """:meth:`_damp` in numpy (its first form), the reference it is tested against."""
         if self._t_obs is None:  # driven without observe(): the knot's reading, unfiltered
             self._filter_pads(forces, positions, 1.0)
         d, tc = self.gains["damping"], self.gains["time_constant"]
