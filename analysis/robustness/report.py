@@ -7,6 +7,13 @@ more than an ankle strategy: a step, the hip, or a push long enough for the feed
 during it), ``**`` a value above even the bound of a push of that duration with the
 ZMP on the edge throughout (:func:`~.bounds.finite_push_factor`), ``>`` a value at the bracket's top (survived ``high``), ``-`` a cell whose unpushed
 walk already fails, ``(ik)`` a limit set by an IK stop rather than a fall.
+
+**Baseline flag** (issue 13, section 0): under each table, the scenarios (mode and direction at
+that terrain and phase) where a negative-control baseline (``Capabilities.baseline``, e.g.
+``smoothed_reference``, no dynamics) survives at least the largest impulse of every pattern
+generator in the same mode, less the search's stopping width at that value
+(:func:`~.bisection.tolerance`): there the study does not tell a pattern generator from none
+(:func:`non_discriminating`).
 """
 
 from __future__ import annotations
@@ -40,6 +47,46 @@ def _table(rows: Sequence[dict], directions: Sequence[float], label: str) -> lis
     for (g, m), cells in by.items():
         out.append(f"| {g}, {m} | " + " | ".join(_cell(cells.get(d)) for d in directions) + " |")
     return out
+
+
+def _is_baseline(name: str) -> bool:
+    from zmpbench.registry import generator_class
+
+    return bool(generator_class(name).capabilities.baseline)
+
+
+def non_discriminating(
+    rows: Sequence[dict], rel_tol: float, abs_tol: float
+) -> list[tuple[str, str, str, float]]:
+    """``(terrain, phase, mode, direction)`` where a baseline's largest impulse survived is at
+    least the best pattern generator's in that mode less the stopping width at the best value;
+    only scenarios with a searched value for the baseline and at least one pattern generator."""
+    from analysis.robustness.bisection import tolerance
+
+    best: dict[tuple, float] = {}
+    base: dict[tuple, float] = {}
+    for r in rows:
+        v = r.get("impulse_ns")
+        if v is None or r["status"] == "unpushed_fails":
+            continue
+        key = (r["terrain"], r["phase"], r["mode"], r["direction_deg"])
+        into = base if _is_baseline(r["generator"]) else best
+        into[key] = max(into.get(key, v), v)
+    return [k for k, v in best.items()
+            if k in base and base[k] >= v - tolerance(v, rel_tol, abs_tol)]  # fmt: skip
+
+
+def _flag_line(flags: Sequence[tuple], terrain: str, phase: str) -> list[str]:
+    mine = [(m, d) for t, ph, m, d in flags if (t, ph) == (terrain, phase)]
+    if not mine:
+        return []
+    by: dict[str, list[float]] = {}
+    for m, d in mine:
+        by.setdefault(m, []).append(d)
+    text = "; ".join(f"{m} at " + ", ".join(f"{d:g}" for d in sorted(ds)) + " deg"
+                     for m, ds in by.items())  # fmt: skip
+    return [f"Does not discriminate (the baseline survives as much as every pattern generator, "
+            f"within the stopping width): {text}.", ""]  # fmt: skip
 
 
 def _compare(rows: Sequence[dict], directions: Sequence[float]) -> list[str]:
@@ -137,6 +184,7 @@ def render(config: StudyConfig, bis: Sequence[dict], rnd: Sequence[dict], plots:
         f"wall time ({wall / max(len(bis), 1):.1f} s per cell), {cpu:.0f} s of CPU time "
         f"({cpu / max(len(bis), 1):.1f} s per cell).", "",
     ]  # fmt: skip
+    flags = non_discriminating(bis, config.rel_tol, config.abs_tol)
     places = []
     for r in bis:
         if (r["terrain"], r["phase"]) not in places:
@@ -146,6 +194,7 @@ def render(config: StudyConfig, bis: Sequence[dict], rnd: Sequence[dict], plots:
         lines += [f"## {t}" + ("" if t == STANDING else f", {ph}") +
                   ("" if t == STANDING else f" (swing {sel[0]['step']}, onset {sel[0]['onset_s']:g} s)"),
                   ""] + _table(sel, dirs, "generator, mode") + [""]  # fmt: skip
+        lines += _flag_line(flags, t, ph)
     above = [r for r in bis if r.get("above_bound")]
     above2 = [r for r in bis if r.get("above_finite_bound")]
     lines += [
@@ -153,6 +202,12 @@ def render(config: StudyConfig, bis: Sequence[dict], rnd: Sequence[dict], plots:
         f"{len(above2)}.",
         "",
     ]
+    scen = {(r["terrain"], r["phase"], r["mode"], r["direction_deg"]) for r in bis
+            if r.get("impulse_ns") is not None and _is_baseline(r["generator"])}  # fmt: skip
+    if scen:
+        lines += [f"Scenarios where the baseline does as well as every pattern generator: "
+                  f"{len(flags)} of the {len(scen)} the baseline was searched in (the study does "
+                  "not discriminate there).", ""]  # fmt: skip
     lines += _compare(bis, dirs)
     if rnd:
         lines += ["## Random disturbance sets", "",

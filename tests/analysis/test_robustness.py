@@ -244,3 +244,36 @@ def test_command_bad_input_exit_code_2(argv, tmp_path, capsys):
     assert main(["robustness", "--out", str(tmp_path / "o"), *argv]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "robustness" in err
+
+
+def _scenario_row(generator, mode, value, direction=0.0, status="bracketed"):
+    return {"generator": generator, "mode": mode, "terrain": "flat", "phase": "mid_single",
+            "direction_deg": direction, "impulse_ns": value, "status": status,
+            "failed_by": "fall", "bound_ns": 2.0, "step": 3, "onset_s": 6.4}  # fmt: skip
+
+
+def test_the_report_flags_scenarios_where_the_baseline_does_as_well():
+    """A baseline within the stopping width of the best pattern generator is flagged; one
+    below it, or a scenario whose baseline walk fails unpushed, is not (issue 13, section 0)."""
+    from analysis.robustness.cells import StudyConfig
+    from analysis.robustness.report import non_discriminating, render
+
+    rows = [
+        # 0 deg: the baseline 1.97 vs the best 2.0 (width 0.1): does not discriminate
+        _scenario_row("linear_mpc", "open_loop", 2.0), _scenario_row("convolution_sum", "open_loop", 1.5),
+        _scenario_row("smoothed_reference", "open_loop", 1.97),
+        # 90 deg: the baseline 1.85 < 2.0 - 0.1: discriminates
+        _scenario_row("linear_mpc", "open_loop", 2.0, 90.0),
+        _scenario_row("smoothed_reference", "open_loop", 1.85, 90.0),
+        # 180 deg: the baseline's unpushed walk fails: no verdict
+        _scenario_row("linear_mpc", "open_loop", 2.0, 180.0),
+        _scenario_row("smoothed_reference", "open_loop", None, 180.0, "unpushed_fails"),
+        # another mode is compared within its mode only
+        _scenario_row("linear_mpc", "stabilizer", 3.0), _scenario_row("smoothed_reference", "stabilizer", 2.0),
+    ]  # fmt: skip
+    assert non_discriminating(rows, 0.05, 0.05) == [("flat", "mid_single", "open_loop", 0.0)]
+    config = StudyConfig(generators=("linear_mpc", "convolution_sum", "smoothed_reference"),
+                         terrains=("flat",), directions=(0.0, 90.0, 180.0), random=None)  # fmt: skip
+    text = render(config, rows, [], [])
+    assert "Does not discriminate" in text and "open_loop at 0 deg." in text
+    assert "1 of the 3 the baseline was searched in" in text
