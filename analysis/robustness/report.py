@@ -113,6 +113,26 @@ def _compare(rows: Sequence[dict], directions: Sequence[float]) -> list[str]:
     return out + [""]
 
 
+def polar_lines(rows: Sequence[dict], generator: str, mode: str, directions: Sequence[float]
+                ) -> list[tuple[str, list[float], list[float], list[float]]]:  # fmt: skip
+    """One polar plot's lines: ``(label, directions [deg], values, bounds)`` [N s] per terrain
+    and phase, in ``directions``' order; a cell without a value (its unpushed walk fails) is NaN,
+    a gap in the line rather than a zero, and a terrain and phase with no value at all has no
+    line."""
+    import math
+
+    mine = [r for r in rows if (r["generator"], r["mode"]) == (generator, mode)]
+    out = []
+    for t, ph in sorted({(r["terrain"], r["phase"]) for r in mine}):
+        sel = {r["direction_deg"]: r for r in mine if (r["terrain"], r["phase"]) == (t, ph)}
+        ds = [d for d in directions if d in sel]
+        val = [math.nan if sel[d]["impulse_ns"] is None else sel[d]["impulse_ns"] for d in ds]
+        if ds and not all(math.isnan(v) for v in val):
+            label = t if t == STANDING else f"{t}, {ph}"
+            out.append((label, ds, val, [sel[d]["bound_ns"] for d in ds]))
+    return out
+
+
 def polar_plots(folder: Path, rows: Sequence[dict], directions: Sequence[float]) -> list[Path]:
     import io
     import math
@@ -123,28 +143,20 @@ def polar_plots(folder: Path, rows: Sequence[dict], directions: Sequence[float])
     import matplotlib.pyplot as plt
 
     paths = []
+    colors = plt.get_cmap("tab20")  # 20 colours: no two lines of a plot share one
     combos = sorted({(r["generator"], r["mode"]) for r in rows})
     for g, m in combos:
         fig = plt.figure(figsize=(5.5, 5.5))
         ax = fig.add_subplot(projection="polar")
-        lines = sorted(
-            {(r["terrain"], r["phase"]) for r in rows if (r["generator"], r["mode"]) == (g, m)}
-        )
-        for t, ph in lines:
-            sel = {r["direction_deg"]: r for r in rows
-                   if (r["generator"], r["mode"], r["terrain"], r["phase"]) == (g, m, t, ph)}  # fmt: skip
-            ds = [d for d in directions if d in sel]
-            if not ds:
-                continue
+        for i, (label, ds, val, bnd) in enumerate(polar_lines(rows, g, m, directions)):
             th = [math.radians(d) for d in ds] + [math.radians(ds[0])]
-            val = [sel[d]["impulse_ns"] or 0.0 for d in ds]
-            line = ax.plot(th, val + val[:1], marker="o", ms=3,
-                           label=t if t == STANDING else f"{t}, {ph}")[0]  # fmt: skip
-            bnd = [sel[d]["bound_ns"] for d in ds]
-            ax.plot(th, bnd + bnd[:1], ls="--", lw=0.8, color=line.get_color())
+            color = colors(i % colors.N)
+            ax.plot(th, val + val[:1], marker="o", ms=3, color=color, label=label)
+            ax.plot(th, bnd + bnd[:1], ls="--", lw=0.8, color=color)
         ax.set_title(f"{g}, {m}: largest impulse survived [N s]\n(dashed: ankle-strategy bound)",
                      fontsize=9)  # fmt: skip
-        ax.legend(fontsize=6, loc="upper left", bbox_to_anchor=(1.02, 1.0))
+        if ax.get_lines():
+            ax.legend(fontsize=6, loc="upper left", bbox_to_anchor=(1.02, 1.0))
         buf = io.BytesIO()
         fig.savefig(buf, format="png", dpi=90, bbox_inches="tight")
         plt.close(fig)

@@ -277,3 +277,20 @@ def test_the_report_flags_scenarios_where_the_baseline_does_as_well():
     text = render(config, rows, [], [])
     assert "Does not discriminate" in text and "open_loop at 0 deg." in text
     assert "1 of the 3 the baseline was searched in" in text
+
+
+def test_polar_lines_leave_gaps_for_cells_without_a_value():
+    """A cell whose unpushed walk fails is a gap (NaN), never a zero impulse; a terrain and phase
+    without any value draws no line."""
+    import math
+
+    from analysis.robustness.report import polar_lines
+
+    rows = [_scenario_row("linear_mpc", "open_loop", 2.0, d) for d in (0.0, 180.0)]
+    rows[1]["impulse_ns"], rows[1]["status"] = None, "unpushed_fails"
+    stairs = [dict(_scenario_row("linear_mpc", "open_loop", None, d, "unpushed_fails"),
+                   terrain="stairs_up") for d in (0.0, 180.0)]  # fmt: skip
+    lines = polar_lines(rows + stairs, "linear_mpc", "open_loop", (0.0, 90.0, 180.0))
+    assert [label for label, *_ in lines] == ["flat, mid_single"]
+    _, ds, val, bnd = lines[0]
+    assert ds == [0.0, 180.0] and val[0] == 2.0 and math.isnan(val[1]) and bnd == [2.0, 2.0]
