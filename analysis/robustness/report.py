@@ -49,10 +49,13 @@ def _table(rows: Sequence[dict], directions: Sequence[float], label: str) -> lis
     return out
 
 
-def _is_baseline(name: str) -> bool:
+def _baselines(rows: Sequence[dict]) -> set[str]:
+    """The generators of ``rows`` that are negative-control baselines (``Capabilities.baseline``),
+    looked up once per generator, not per row."""
     from zmpbench.registry import generator_class
 
-    return bool(generator_class(name).capabilities.baseline)
+    names = {r["generator"] for r in rows}
+    return {g for g in names if generator_class(g).capabilities.baseline}
 
 
 def non_discriminating(
@@ -65,12 +68,13 @@ def non_discriminating(
 
     best: dict[tuple, float] = {}
     base: dict[tuple, float] = {}
+    baselines = _baselines(rows)
     for r in rows:
         v = r.get("impulse_ns")
         if v is None or r["status"] == "unpushed_fails":
             continue
         key = (r["terrain"], r["phase"], r["mode"], r["direction_deg"])
-        into = base if _is_baseline(r["generator"]) else best
+        into = base if r["generator"] in baselines else best
         into[key] = max(into.get(key, v), v)
     return [k for k, v in best.items()
             if k in base and base[k] >= v - tolerance(v, rel_tol, abs_tol)]  # fmt: skip
@@ -214,8 +218,9 @@ def render(config: StudyConfig, bis: Sequence[dict], rnd: Sequence[dict], plots:
         f"{len(above2)}.",
         "",
     ]
+    baselines = _baselines(bis)
     scen = {(r["terrain"], r["phase"], r["mode"], r["direction_deg"]) for r in bis
-            if r.get("impulse_ns") is not None and _is_baseline(r["generator"])}  # fmt: skip
+            if r.get("impulse_ns") is not None and r["generator"] in baselines}  # fmt: skip
     if scen:
         lines += [f"Scenarios where the baseline does as well as every pattern generator: "
                   f"{len(flags)} of the {len(scen)} the baseline was searched in (the study does "
