@@ -75,7 +75,13 @@ class DaqpQP:
         if G is not None:
             self.G = G
         held = self._held["rows"]
-        if G is None and held is not None and not np.array_equal(held, self.G):
+        # ``held is self.G``: this walk's own rows (the usual case, no comparison needed)
+        if (
+            G is None
+            and held is not None
+            and held is not self.G
+            and not np.array_equal(held, self.G)
+        ):
             G = self.G  # a restored copy: its rows, not the workspace's
         if self.model is None:
             self.model = daqp.Model()
@@ -128,8 +134,12 @@ class _DenseQP(PolygonQP):
         N, R = self.N, self.R
         if self.fixed:  # = condensed_bounds, the products regrouped: (S R, 6) @ (6,)
             free = (self.Mb @ X.ravel()).reshape(self.S, R)
-            # a view made here, not kept: a copied walk (deepcopy) keeps no view of ub
-            np.subtract(self.Bs[k + self.offsets], free, out=self.ub.reshape(-1, R))
+            # = Bs[k + offsets] - free, on two slices (offsets: the N MPC samples every m, then
+            # the fine samples 1..m-1) instead of a gathered copy; views made here, not kept: a
+            # copied walk (deepcopy) keeps no view of ub
+            ub, m = self.ub.reshape(-1, R), self.s.m
+            np.subtract(self.Bs[k + m : k + N * m + 1 : m], free[:N], out=ub[:N])
+            np.subtract(self.Bs[k + 1 : k + m], free[N:], out=ub[N:])
             new_rows = self.G is None
             if new_rows:
                 self.G = self.condensed_rows(None)
@@ -153,8 +163,11 @@ class _DenseQP(PolygonQP):
             # period repeated, the first period's fine samples inactive)
             NR, sense = N * R, self.sense
             np.not_equal(lam[R:NR], 0.0, out=sense[: NR - R])
-            np.not_equal(lam[NR - R : NR], 0.0, out=sense[NR - R : NR])
-            return np.array([x[0], x[N]])
+            if N > 1:  # the last period repeated: lam[NR - R : NR] != 0, already computed
+                sense[NR - R : NR] = sense[NR - 2 * R : NR - R]
+            else:
+                np.not_equal(lam[:R], 0.0, out=sense[:R])
+            return x[::N]  # (x[0], x[N]): a view of DAQP's solution, a new array each solve
         x = solve_qpsolvers(
             self.params.solver, time, self.P_arg, q, self.G_arg, self.ub, None, None,
             self.x_ws, **self.options,
