@@ -19,20 +19,18 @@ same command resumes). ``docs/bad-input.md`` lists the checks and the caps.
 
 This module holds the subcommands and the entry point :func:`main`; the checks of the inputs are
 in :mod:`analysis.cli_inputs`, the parser in :mod:`analysis.cli_parser`, the errors and exit codes
-in :mod:`analysis.cli_errors` (their names are importable from here too).
+in :mod:`analysis.cli_errors`, the plug-in subcommands in :mod:`analysis.cli_plugins` (their
+names are importable from here too).
 """
 
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import os
 import shlex
 import sys
-import warnings
 from collections.abc import Callable, Sequence
 from functools import partial
-from importlib.metadata import entry_points
 from pathlib import Path
 from typing import Any
 
@@ -66,65 +64,17 @@ from analysis.cli_inputs import (  # noqa: F401  (re-exported)
     made_out,
 )
 from analysis.cli_parser import _Parser, _parser  # noqa: F401  (re-exported)
+from analysis.cli_plugins import (  # noqa: F401  (re-exported)
+    BUILTIN_COMMANDS,
+    COMMANDS_GROUP,
+    Command,
+    plugin_commands,
+)
 from analysis.ladder_cli import cmd_ladder
 from zmpbench.errors import ZmpBenchError
 
-#: Entry-point group of the subcommands other packages add (module docstring).
-COMMANDS_GROUP = "zmpbench.commands"
-#: The subcommands of this module; a plug-in cannot replace them.
-BUILTIN_COMMANDS = ("generators", "run", "compare", "sweep", "ladder", "robustness")
 #: Set to 1 to see the traceback of an unexpected error (a bug) instead of its one line.
 TRACEBACK_ENV = "ZMPBENCH_TRACEBACK"
-
-
-@dataclasses.dataclass(frozen=True)
-class Command:
-    """A subcommand a package adds to ``zmpbench`` (the object of a ``zmpbench.commands`` entry
-    point; the entry point's name is the subcommand's).
-
-    Attributes:
-        help: one line for ``zmpbench --help``.
-        description: the text of ``zmpbench <name> --help``.
-        add_arguments: adds the subcommand's options to its parser (which already has ``--out``
-            and ``--quiet``).
-        run: runs the subcommand on the parsed arguments; returns the exit code. It may raise
-            :class:`UsageError`, a ``ValidationError`` (exit code 2) or a ``ZmpBenchError``
-            (exit code 1) like the built-in subcommands.
-    """
-
-    help: str
-    description: str
-    add_arguments: Callable[[argparse.ArgumentParser], None]
-    run: Callable[[argparse.Namespace], int]
-
-
-def plugin_commands() -> dict[str, Command]:
-    """The subcommands of the ``zmpbench.commands`` entry points, by name, in name order.
-
-    A plug-in that fails to load, is not a :class:`Command`, or takes a built-in subcommand's
-    name is skipped with a warning (one broken plug-in must not take the command down).
-    """
-    out: dict[str, Command] = {}
-    for ep in sorted(entry_points(group=COMMANDS_GROUP), key=lambda e: e.name):
-        if ep.name in BUILTIN_COMMANDS:
-            warnings.warn(f"command plug-in {ep.name!r} ({ep.value}) would replace the "
-                          f"built-in subcommand; skipped", stacklevel=2)  # fmt: skip
-            continue
-        if ep.name in out:  # the same name from two installed distributions: the first wins
-            continue
-        try:
-            cmd = ep.load()
-        except Exception as exc:
-            warnings.warn(f"command plug-in {ep.name!r} ({ep.value}) failed to load: "
-                          f"{type(exc).__name__}: {exc}", stacklevel=2)  # fmt: skip
-            continue
-        if not isinstance(cmd, Command):
-            warnings.warn(f"command plug-in {ep.name!r} ({ep.value}) is a "
-                          f"{type(cmd).__name__}, not an analysis.cli.Command; skipped",
-                          stacklevel=2)  # fmt: skip
-            continue
-        out[ep.name] = cmd
-    return out
 
 
 def _say(args: argparse.Namespace, text: str) -> None:

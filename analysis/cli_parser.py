@@ -14,7 +14,7 @@ from analysis.cli_errors import EXIT_USAGE, one_line
 from analysis.cli_inputs import PLAN_OPTIONS, SIM_OPTIONS
 
 if TYPE_CHECKING:
-    from analysis.cli import Command
+    from analysis.cli_plugins import Command
 
 
 class _Parser(argparse.ArgumentParser):

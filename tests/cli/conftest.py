@@ -16,6 +16,7 @@ from pathlib import Path
 import pytest
 
 import analysis.cli
+import analysis.cli_plugins
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -41,4 +42,4 @@ def _commands_from_pyproject(monkeypatch):
     def patched(**kw):
         return eps if kw.get("group") == group else entry_points(**kw)
 
-    monkeypatch.setattr(analysis.cli, "entry_points", patched)
+    monkeypatch.setattr(analysis.cli_plugins, "entry_points", patched)

@@ -10,6 +10,7 @@ from importlib.metadata import EntryPoint, EntryPoints
 import pytest
 
 import analysis.cli
+import analysis.cli_plugins
 from analysis.cli import Command, main
 from analysis.runs import PlanSettings, RunSpec
 from analysis.sweep import JOURNAL, read_table
@@ -188,7 +189,7 @@ def test_plug_in_commands_load_and_broken_ones_are_skipped(monkeypatch, capsys):
             ("run", "tests.cli.test_cli:HELLO"),
         ]
     )
-    monkeypatch.setattr(analysis.cli, "entry_points", lambda group: eps)
+    monkeypatch.setattr(analysis.cli_plugins, "entry_points", lambda group: eps)
     with pytest.warns(UserWarning) as record:
         cmds = analysis.cli.plugin_commands()
     assert list(cmds) == ["hello"]
