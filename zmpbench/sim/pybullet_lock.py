@@ -6,7 +6,7 @@ walk moves 12). :func:`locked_urdf` writes a copy of the robot's URDF in which t
 ``fixed`` at their angles: the revolute joint's rotation about its axis becomes the fixed joint's
 origin rotation, the links, masses and inertias are untouched, so the model (total mass, CoM of
 any pose with those angles) is the same. The world then reports the locked joints at their fixed
-angles with zero velocity and torque.
+angles with zero velocity and torque. :func:`check_locked` checks the mapping of joints to angles.
 """
 
 from __future__ import annotations
@@ -16,7 +16,9 @@ import tempfile
 import xml.etree.ElementTree as ET
 from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
+from zmpbench.checks import as_float
 from zmpbench.errors import ParameterError
 
 
@@ -56,3 +58,19 @@ def locked_urdf(urdf_path: str | Path, angles: Mapping[str, float]) -> str:
     with os.fdopen(fd, "wb") as fh:
         tree.write(fh)
     return path
+
+
+def check_locked(locked: Mapping[str, float] | None, robot: Any) -> dict[str, float]:
+    """The locked joints' angles, checked: joint names of ``robot``, finite angles [rad]."""
+    if locked is None:
+        return {}
+    if not isinstance(locked, Mapping):
+        raise ParameterError("locked_joints", locked, "a mapping of joint names to angles [rad]")
+    out = {}
+    for name, q in locked.items():
+        if name not in robot.joint_names:
+            raise ParameterError(
+                "locked_joints", name, f"joint names among {list(robot.joint_names)}"
+            )
+        out[name] = as_float(f"locked_joints[{name!r}]", q, ParameterError)
+    return out

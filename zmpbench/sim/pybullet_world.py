@@ -15,7 +15,6 @@ CoMs), the joints' encoders and torques, and the first non-foot link touching th
 
 from __future__ import annotations
 
-import math
 import os
 from collections.abc import Mapping
 from functools import partial
@@ -26,9 +25,10 @@ import numpy as np
 import pybullet as p
 from pybullet_utils.bullet_client import BulletClient
 
-from zmpbench.checks import as_float, boolean, in_range, integer, non_negative, positive
+from zmpbench.checks import boolean, in_range, integer, non_negative, positive
 from zmpbench.errors import ParameterError
-from zmpbench.sim.pybullet_lock import locked_urdf
+from zmpbench.sim.pybullet_lock import check_locked, locked_urdf
+from zmpbench.sim.pybullet_pose import matrix_to_quat, pose_matrix  # noqa: F401  (re-exported)
 from zmpbench.sim.pybullet_sole import box_sole_urdf, foot_damping, sensor_readings
 from zmpbench.sim.world import Measurement, World, standing_placement
 
@@ -114,7 +114,7 @@ class PyBulletWorld(World):
         solver_iterations = integer("solver_iterations", solver_iterations, 1, 10000,
                                     ParameterError)  # fmt: skip
         check_terrain(terrain)
-        self.locked = _check_locked(locked_joints, robot)
+        self.locked = check_locked(locked_joints, robot)
         self.max_torque = float(robot.max_torque)
         self.max_velocity = float(robot.max_velocity)
         if boolean("gui", gui, ParameterError):
@@ -412,69 +412,6 @@ class PyBulletWorld(World):
         return pose_matrix(pos, quat) @ np.linalg.inv(self._base_local_inertial)
 
 
-def _check_locked(locked: Mapping[str, float] | None, robot: Any) -> dict[str, float]:
-    """The locked joints' angles, checked: joint names of ``robot``, finite angles [rad]."""
-    if locked is None:
-        return {}
-    if not isinstance(locked, Mapping):
-        raise ParameterError("locked_joints", locked, "a mapping of joint names to angles [rad]")
-    out = {}
-    for name, q in locked.items():
-        if name not in robot.joint_names:
-            raise ParameterError(
-                "locked_joints", name, f"joint names among {list(robot.joint_names)}"
-            )
-        out[name] = as_float(f"locked_joints[{name!r}]", q, ParameterError)
-    return out
-
-
 def build_terrain(client: Any, terrain: Any, lateral_friction: float) -> tuple[int, ...]:
     """The terrain's static bodies in ``client`` (ground plane first when there is one)."""
     return tuple(terrain.build(client, lateral_friction=lateral_friction))
-
-
-def pose_matrix(pos: tuple[float, ...], quat: tuple[float, ...]) -> np.ndarray:
-    """4x4 pose from a position and an (x, y, z, w) quaternion."""
-    t = np.eye(4)
-    t[:3, :3] = np.array(p.getMatrixFromQuaternion(quat)).reshape(3, 3)
-    t[:3, 3] = pos
-    return t
-
-
-def matrix_to_quat(r: np.ndarray) -> tuple[float, float, float, float]:
-    """Rotation matrix -> (x, y, z, w) quaternion (robust, Shepperd's method)."""
-    m = r
-    tr = m[0, 0] + m[1, 1] + m[2, 2]
-    if tr > 0:
-        s = math.sqrt(tr + 1.0) * 2
-        w, x, y, z = (
-            0.25 * s,
-            (m[2, 1] - m[1, 2]) / s,
-            (m[0, 2] - m[2, 0]) / s,
-            (m[1, 0] - m[0, 1]) / s,
-        )
-    elif m[0, 0] > m[1, 1] and m[0, 0] > m[2, 2]:
-        s = math.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2]) * 2
-        w, x, y, z = (
-            (m[2, 1] - m[1, 2]) / s,
-            0.25 * s,
-            (m[0, 1] + m[1, 0]) / s,
-            (m[0, 2] + m[2, 0]) / s,
-        )
-    elif m[1, 1] > m[2, 2]:
-        s = math.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2]) * 2
-        w, x, y, z = (
-            (m[0, 2] - m[2, 0]) / s,
-            (m[0, 1] + m[1, 0]) / s,
-            0.25 * s,
-            (m[1, 2] + m[2, 1]) / s,
-        )
-    else:
-        s = math.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1]) * 2
-        w, x, y, z = (
-            (m[1, 0] - m[0, 1]) / s,
-            (m[0, 2] + m[2, 0]) / s,
-            (m[1, 2] + m[2, 1]) / s,
-            0.25 * s,
-        )
-    return (x, y, z, w)

@@ -30,7 +30,8 @@ from zmpbench.robots.hoap2.params import (
     MAX_VELOCITY_RAD_S,
     WEBOTS_POSITION_P,
 )
-from zmpbench.sim.pybullet_world import PyBulletWorld, pose_matrix
+from zmpbench.sim.pybullet_pose import pose_matrix
+from zmpbench.sim.pybullet_world import PyBulletWorld
 
 URDF_PATH = Path(__file__).with_name("hoap2.urdf")
 
