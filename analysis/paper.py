@@ -28,8 +28,8 @@ from analysis.jsonio import plain
 from analysis.metrics import max_abs, peak_speed, tracking_error
 from zmpbench.checks import in_range, positive
 from zmpbench.errors import ValidationError
+from zmpbench.jerk_bound import max_zmp_speed
 from zmpbench.lipm import GRAVITY, LIPM
-from zmpbench.plan import max_zmp_speed
 from zmpbench.reference import PEAK_FACTORS, ZmpReference
 from zmpbench.registry import get_generator
 

@@ -15,8 +15,9 @@ from zmpbench.errors import (
     ValidationError,
     ZmpBenchError,
 )
+from zmpbench.jerk_bound import dsp_duration, max_zmp_speed
 from zmpbench.lipm import GRAVITY, LIPM, CartTable
-from zmpbench.plan import FootShape, Footstep, FootstepPlan, dsp_duration, max_zmp_speed
+from zmpbench.plan import FootShape, Footstep, FootstepPlan
 from zmpbench.reference import ZmpReference, polygon_halfspaces, polygon_margin, zmp_reference
 from zmpbench.registry import (
     Capabilities,
