@@ -9,7 +9,10 @@ terrain (:mod:`analysis.robustness.random_sets`).
 
 Modes: ``"open_loop"`` (the paper), ``"replan"`` (re-planning from the measured CoM state at each
 generator period; only for generators whose ``Capabilities.replans_from_state``) and
-``"stabilizer"`` (open loop with the ``com_zmp`` stabilizer, or ``StudyConfig.stabilizer``).
+``"stabilizer"`` (open loop with the ``com_zmp`` stabilizer, or ``StudyConfig.stabilizer``);
+``"replan_clamp"`` (re-planning with ``feedback.ik_limits = "clamp"``: a leg target past the
+leg's limits is held within them instead of ending the walk as an IK stop; not in the default
+modes).
 Terrain ``"standing"`` is the robot standing on flat ground (phase ``"standing"``: a push 1 s
 after the start, the plan's first step 5 s later); the others are walks planned across the
 named terrain (``flat`` is the paper's walk), pushed at the plan's middle swing.
@@ -27,7 +30,11 @@ from zmpbench.checks import as_float, integer
 from zmpbench.errors import ParameterError
 from zmpbench.sim.disturbances import PHASES
 
-MODES = ("open_loop", "replan", "stabilizer")
+#: Every mode; a study runs :data:`DEFAULT_MODES` unless told (``replan_clamp`` is asked for).
+MODES = ("open_loop", "replan", "stabilizer", "replan_clamp")
+DEFAULT_MODES = ("open_loop", "replan", "stabilizer")
+#: The modes that re-plan from the measured state (they need ``replans_from_state``).
+REPLAN_MODES = ("replan", "replan_clamp")
 STANDING = "standing"
 #: The 8 directions [deg] from +x (forward) towards +y (left).
 DIRECTIONS_8 = (0.0, 45.0, 90.0, 135.0, 180.0, 225.0, 270.0, 315.0)
@@ -67,7 +74,7 @@ class StudyConfig:
 
     Attributes:
         generators: registered generator names. modes: among :data:`MODES` (a mode a generator
-            cannot run, replan without ``replans_from_state``, is left out for it).
+            cannot run, a re-planning mode without ``replans_from_state``, is left out for it).
         terrains: ``"standing"`` and/or registered terrain names.
         phases: onset phases among ``PHASES`` (walking terrains only).
         directions: push directions [deg], each in [0, 360), distinct.
@@ -81,7 +88,7 @@ class StudyConfig:
 
     generators: tuple[str, ...] = ("convolution_sum", "preview_control", "linear_mpc",
                                    "smoothed_reference")  # fmt: skip
-    modes: tuple[str, ...] = MODES
+    modes: tuple[str, ...] = DEFAULT_MODES
     terrains: tuple[str, ...] = (STANDING, "flat", "stairs_up", "slope_transition")
     phases: tuple[str, ...] = PHASES
     directions: tuple[float, ...] = DIRECTIONS_8
@@ -145,11 +152,11 @@ class StudyConfig:
             raise ParameterError("random", self.random, "a RandomSets or None")
 
     def modes_of(self, generator: str) -> list[str]:
-        """The modes ``generator`` runs (replan needs ``replans_from_state``)."""
+        """The modes ``generator`` runs (the re-planning modes need ``replans_from_state``)."""
         from zmpbench.registry import get_generator
 
         caps = get_generator(generator).capabilities
-        return [m for m in self.modes if m != "replan" or caps.replans_from_state]
+        return [m for m in self.modes if m not in REPLAN_MODES or caps.replans_from_state]
 
     def terrains_of(self, generator: str) -> list[str]:
         """The terrains of the study ``generator`` walks: a generator that chooses its footsteps

@@ -38,7 +38,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--preset", default="ci", choices=("ci", "full"),
                    help="ci: a few standing cells (tests); full: the issue's table (default ci)")  # fmt: skip
     p.add_argument("-g", "--generators", default=None, metavar="A,B")
-    p.add_argument("--modes", default=None, metavar="open_loop,replan,stabilizer")
+    p.add_argument("--modes", default=None, metavar="open_loop,replan,stabilizer,replan_clamp")
     p.add_argument("-t", "--terrains", default=None, metavar="standing,flat,...")
     p.add_argument("--phases", default=None, metavar="double_support,early_single,...")
     p.add_argument("--directions", default=None, metavar="0,45,...", help="push directions [deg]")

@@ -93,24 +93,36 @@ def _flag_line(flags: Sequence[tuple], terrain: str, phase: str) -> list[str]:
             f"within the stopping width): {text}.", ""]  # fmt: skip
 
 
+#: The re-planning modes compared with open loop, and their sections' titles.
+COMPARED = {"replan": "Re-planning", "replan_clamp": "Re-planning with clamped IK"}
+
+
 def _compare(rows: Sequence[dict], directions: Sequence[float]) -> list[str]:
-    """Re-planning against open loop, per generator, terrain, phase and direction."""
+    """Each re-planning mode against open loop, per generator, terrain, phase and direction."""
+    out: list[str] = []
+    for mode, title in COMPARED.items():
+        out += _compare_mode(rows, directions, mode, title)
+    return out
+
+
+def _compare_mode(rows: Sequence[dict], directions: Sequence[float], mode: str, title: str
+                  ) -> list[str]:  # fmt: skip
     idx = {(r["generator"], r["mode"], r["terrain"], r["phase"], r["direction_deg"]): r
            for r in rows}  # fmt: skip
     out = []
     pairs = sorted({(r["generator"], r["terrain"], r["phase"]) for r in rows
-                    if r["mode"] == "replan"})  # fmt: skip
+                    if r["mode"] == mode})  # fmt: skip
     if not pairs:
         return out
-    out += ["## Re-planning vs open loop", "",
-            "Largest impulse survived re-planning minus open loop [N s] (positive: re-planning "
-            "survives more).", "",
+    out += [f"## {title} vs open loop", "",
+            f"Largest impulse survived {title.lower()} minus open loop [N s] (positive: "
+            f"{title.lower()} survives more).", "",
             "| generator, terrain, phase | " + " | ".join(f"{d:g}" for d in directions) + " |",
             "| --- " * (len(directions) + 1) + "|"]  # fmt: skip
     for g, t, ph in pairs:
         cells = []
         for d in directions:
-            a, b = idx.get((g, "replan", t, ph, d)), idx.get((g, "open_loop", t, ph, d))
+            a, b = idx.get((g, mode, t, ph, d)), idx.get((g, "open_loop", t, ph, d))
             ok = a and b and a["impulse_ns"] is not None and b["impulse_ns"] is not None
             cells.append(f"{a['impulse_ns'] - b['impulse_ns']:+.2f}" if ok else "")
         out.append(f"| {g}, {t}, {ph} | " + " | ".join(cells) + " |")
@@ -191,7 +203,10 @@ def render(config: StudyConfig, bis: Sequence[dict], rnd: Sequence[dict], plots:
         "push. Bound: m omega d, the ankle strategy's limit (standing: ZMP at the feet's "
         "midpoint, the pads' hull; walking: the planned capture point and the support polygon "
         "at the onset). Modes: open_loop, replan (from the measured CoM), stabilizer "
-        f"({config.stabilizer}).", "",
+        f"({config.stabilizer})"
+        + (", replan_clamp (re-planning, leg targets held within the leg's limits instead of "
+           "an IK stop)" if "replan_clamp" in config.modes else "")
+        + ".", "",
         "Cells: `value / bound` [N s]; `*` above the bound (an impulse at rest), `**` above "
         f"even the bound of a {config.duration:g} s push with the ZMP on the edge throughout "
         "(the bound times wT e^wT / (e^wT - 1), 1.36 at 0.1 s), `>` survived the bracket's top, "

@@ -32,8 +32,10 @@ def walk_settings(config: StudyConfig, mode: str) -> Any:
     from zmpbench.sim.settings import WalkSettings
 
     changes: dict[str, Any] = {"engine": config.engine}
-    if mode == "replan":
+    if mode in ("replan", "replan_clamp"):
         changes["feedback.mode"] = "replan"
+    if mode == "replan_clamp":
+        changes["feedback.ik_limits"] = "clamp"
     elif mode == "stabilizer":
         changes["feedback.stabilizer"] = config.stabilizer
     return WalkSettings().replace(changes)

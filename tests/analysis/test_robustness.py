@@ -178,6 +178,20 @@ def test_full_preset_holds_the_issue_table():
         preset("huge")
 
 
+def test_the_clamped_ik_mode_is_asked_for_and_re_plans_with_clamped_legs():
+    """``replan_clamp`` is not in the default modes (the full table stays the issue's); asked
+    for, it runs for re-planning generators only, re-planning with ``ik_limits = "clamp"``."""
+    from analysis.robustness.walks import walk_settings
+
+    assert "replan_clamp" not in PRESETS["full"].modes
+    config = preset("full", modes=("open_loop", "replan_clamp"))
+    assert config.modes_of("linear_mpc") == ["open_loop", "replan_clamp"]
+    assert config.modes_of("convolution_sum") == ["open_loop"]
+    s = walk_settings(config, "replan_clamp")
+    assert s.feedback.mode == "replan" and s.feedback.ik_limits == "clamp"
+    assert walk_settings(config, "replan").feedback.ik_limits == "stop"
+
+
 def test_the_generators_past_the_paper_are_in_the_study_where_they_can_walk():
     """Issue 14: both new generators enter the study; herdt_mpc chooses footsteps on flat ground
     only (a typed error elsewhere), so it gets standing and flat cells and none on the others."""

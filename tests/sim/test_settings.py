@@ -43,6 +43,7 @@ def test_dict_round_trip_and_flat_equals_dotted():
         ("servo.bandwidth", 0.0), ("contact.solver_iterations", 0),
         ("contact.solver_iterations", 2.5), ("contact.lateral_friction", float("nan")),
         ("feedback.mode", "closed"), ("feedback.estimator", "oracle"),
+        ("feedback.ik_limits", "clip"), ("feedback.ik_limits", None),
         ("disturbances.sensor_noise_n", -1.0), ("disturbances.seed", -1),
         ("disturbances.seed", "x"), ("disturbances.pushes", "push"),
         ("fall.max_tilt_deg", 0.0), ("reference_shape", "cubic"), ("plan_per_step", "yes"),

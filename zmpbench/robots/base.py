@@ -147,6 +147,11 @@ class Robot(ABC):
         """The six angles that put the sole frame at ``pose`` (4x4, pelvis frame); raises
         :class:`~zmpbench.robots.UnreachableError` (naming the limit) rather than clip."""
 
+    def leg_ik_clamped(self, side: Side, pose: np.ndarray) -> tuple[np.ndarray, bool]:
+        """:meth:`leg_ik` held within the leg's limits instead of stopping, and whether it was
+        (``feedback.ik_limits = "clamp"``); a robot without it cannot walk in that mode."""
+        raise NotImplementedError(f"robot {self.name!r} has no clamped leg IK")
+
     @abstractmethod
     def whole_body_com(
         self, pose: Mapping[str, float], base: np.ndarray | None = None

@@ -115,6 +115,9 @@ class BipedRobot(Robot):
     def leg_ik(self, side: Side, pose: np.ndarray) -> np.ndarray:
         return self._kin.leg_ik(side, pose)
 
+    def leg_ik_clamped(self, side: Side, pose: np.ndarray) -> tuple[np.ndarray, bool]:
+        return self._kin.leg_ik_clamped(side, pose)
+
     def whole_body_com(
         self, pose: Mapping[str, float], base: np.ndarray | None = None
     ) -> np.ndarray:

@@ -145,6 +145,22 @@ class LegKinematics:
         functions and the same order of the sums as :meth:`leg_ik_reference`, and its numpy
         products where BLAS rounds differently (tested equal bit for bit on the walks' targets).
         """
+        return np.array(self._leg_ik(side, pose, False)[0])
+
+    def leg_ik_clamped(self, side: str, pose: np.ndarray) -> tuple[np.ndarray, bool]:
+        """:meth:`leg_ik` that never stops on the leg's limits, and whether it had to clamp: a
+        target past the leg's reach moves the ankle towards the hip along their line to the
+        stretched leg (knee 0), a knee past its range is held at its end, and each angle is held
+        within its joint range (the joint-limit guard of a position-controlled robot, as
+        hrpsys-base's ``SoftErrorLimiter`` limits the commanded angles). The sole then misses
+        ``pose``; unclamped, the angles are :meth:`leg_ik`'s bit for bit (and its final FK
+        guard still raises). A pose whose rotation is not a rotation is still a ``ValueError``."""
+        q, clamped = self._leg_ik(side, pose, True)
+        return np.array(q), clamped
+
+    def _leg_ik(self, side: str, pose: np.ndarray, clamp: bool) -> tuple[tuple, bool]:
+        """The angles of :meth:`leg_ik` (``clamp`` False: raises past a limit) or of
+        :meth:`leg_ik_clamped` (``clamp`` True), and whether any was clamped."""
         s = normalize_side(side)
         t = np.asarray(pose, dtype=float)
         if t.shape != (4, 4):
@@ -174,7 +190,13 @@ class LegKinematics:
         r1 = a01 * d0 + a11 * d1 + a21 * d2
         r2 = a02 * d0 + a12 * d1 + a22 * d2
         c = math.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
-        q4 = self._knee(s, t, c)
+        clamped = False
+        if clamp:
+            q4, clamped = self._knee_clamped(s, c)
+            if c > (self._thigh + self._shank) * (1.0 + REACH_TOL):
+                c = self._thigh + self._shank  # the ankle moved towards the hip, stretched
+        else:
+            q4 = self._knee(s, t, c)
         a_len = self._thigh
         lim = self._limits_rad[s]
         q6 = math.atan2(r1, r2)
@@ -189,6 +211,13 @@ class LegKinematics:
         r_hip = t[:3, :3] @ rot_x(q6).T @ rot_y(q4 + q5).T
         q1, q2, q3 = decompose_zxy(r_hip)
         q = (q1, q2, q3, q4, q5, q6)
+        if clamp:  # past a range (beyond leg_ik's tolerance): held at its end
+            held = tuple(
+                lo if v < lo - LIMIT_TOL_RAD else hi if v > hi + LIMIT_TOL_RAD else v
+                for v, (lo, hi) in zip(q, (lim[sf] for sf in LEG_JOINT_SUFFIXES), strict=True)
+            )
+            if clamped or held != q:
+                return held, True
         for k, suffix in enumerate(LEG_JOINT_SUFFIXES):
             lo, hi = lim[suffix]
             if not (lo - LIMIT_TOL_RAD <= q[k] <= hi + LIMIT_TOL_RAD):
@@ -203,7 +232,21 @@ class LegKinematics:
             raise UnreachableError(
                 s, t, "geometry", "no exact solution (FK of the IK result differs)"
             )
-        return np.array(q)
+        return q, False
+
+    def _knee_clamped(self, s: Side, c: float) -> tuple[float, bool]:
+        """:meth:`_knee` held within the leg's reach and the knee's range, and whether it was."""
+        a_len, b_len = self._thigh, self._shank
+        if c > (a_len + b_len) * (1.0 + REACH_TOL):
+            return 0.0, True  # stretched
+        cos_knee = (c * c - a_len * a_len - b_len * b_len) / (2.0 * a_len * b_len)
+        cos_knee = min(1.0, cos_knee)
+        clamped = cos_knee < -1.0
+        q4 = math.acos(max(-1.0, cos_knee))
+        hi = self._limits_rad[s]["knee"][1]
+        if q4 > hi + LIMIT_TOL_RAD:
+            return hi, True
+        return q4, clamped
 
     def _knee(self, s: Side, t: np.ndarray, c: float) -> float:
         """The knee angle [rad] for a hip-ankle distance ``c`` [m] (the law of cosines), or an

@@ -66,7 +66,7 @@ from zmpbench.lipm import LIPM
 from zmpbench.plan import FootstepPlan
 from zmpbench.reference import zmp_reference
 from zmpbench.registry import get_generator
-from zmpbench.robots import UnreachableError, get_robot
+from zmpbench.robots import Robot, UnreachableError, get_robot
 from zmpbench.sim.com_height import (
     DEFAULT_COM_RISE_FRACTION,
     com_height_schedule,
@@ -157,6 +157,18 @@ class WalkingController(FeetPlanning):
         self.swing_height = sw.height
         self.pelvis_mode = ch.pelvis_mode
         self.plan_per_step = settings.plan_per_step
+        #: ``feedback.ik_limits == "clamp"``: leg targets held within the leg's limits
+        #: (:meth:`~zmpbench.robots.Robot.leg_ik_clamped`) instead of an IK stop; the plan-ahead
+        #: knots clamped are counted in :attr:`ik_clamped_knots`, each solve's in
+        #: :attr:`last_clamped` (the online targets count theirs).
+        self.ik_clamp = settings.feedback.ik_limits == "clamp"
+        self.ik_clamped_knots = 0
+        self.last_clamped = False
+        if self.ik_clamp and type(self.robot).leg_ik_clamped is Robot.leg_ik_clamped:
+            raise ParameterError(
+                "feedback.ik_limits", "clamp",
+                f"'stop': robot {self.robot.name!r} has no clamped leg IK (leg_ik_clamped)",
+            )  # fmt: skip
         self.terrain = terrain
         self.com_rise_fraction = ch.rise_fraction
         self.swing_window = sw.window
@@ -293,6 +305,7 @@ class WalkingController(FeetPlanning):
 
     def _solve_legs(self, pelvis_p, pelvis_r, feet, k) -> np.ndarray:
         q = np.empty(12)
+        clamped = False
         rt = pelvis_r.T
         for i, foot in enumerate(("right", "left")):
             pos, rot = feet[foot][0][k], feet[foot][1][k]
@@ -300,7 +313,12 @@ class WalkingController(FeetPlanning):
             target = np.eye(4)
             target[:3, :3] = rt @ rot
             target[:3, 3] = rt @ (ee - pelvis_p)
-            q[6 * i : 6 * i + 6] = self.robot.leg_ik(SIDES[foot], target)
+            if self.ik_clamp:
+                q[6 * i : 6 * i + 6], held = self.robot.leg_ik_clamped(SIDES[foot], target)
+                clamped = clamped or held
+            else:
+                q[6 * i : 6 * i + 6] = self.robot.leg_ik(SIDES[foot], target)
+        self.last_clamped = clamped
         return q
 
     def _com_corrections(self) -> np.ndarray:
@@ -344,6 +362,7 @@ class WalkingController(FeetPlanning):
         for k in range(n_knots):
             try:
                 q[k] = self._solve_legs(pelvis[k], rots[k], feet, k)
+                self.ik_clamped_knots += self.last_clamped
             except UnreachableError as exc:
                 self.ik_error = IKFailure(float(tk[k]), exc.side, str(exc))
                 n_knots = k

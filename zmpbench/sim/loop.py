@@ -81,6 +81,8 @@ class OnlineTargets:
         self._prepared = None
         self._knot_q: dict[int, np.ndarray] = {}
         self.replans = 0
+        #: IK knots whose leg targets were held within the leg's limits (``ik_limits = "clamp"``)
+        self.ik_clamped = 0
         if replan:
             gen = ctrl.generator
             caps = gen.capabilities
@@ -190,16 +192,19 @@ class OnlineTargets:
             com = stabilize(t, self.com_at(t))
             pelvis = com - ctrl.all_knot_rots[i] @ ctrl.com_offset
             q = ctrl.solve_legs_at(i, pelvis)
+            clamped = ctrl.last_clamped
             extra = None if offsets is None else offsets()
             if extra is not None:
                 q = q + extra
-                self._check_limits(q, pelvis)
+                clamped = self._check_limits(q, pelvis) or clamped
+            self.ik_clamped += clamped
             self._knot_q[i] = q
         return q
 
-    def _check_limits(self, q: np.ndarray, pelvis: np.ndarray) -> None:
+    def _check_limits(self, q: np.ndarray, pelvis: np.ndarray) -> bool:
         """An ``UnreachableError`` when a leg angle with the stabilizer's offsets leaves its
-        range (an IK stop, as the IK's own limits are)."""
+        range (an IK stop, as the IK's own limits are); with ``feedback.ik_limits = "clamp"``
+        the angles are held within their ranges in place instead (returns whether any was)."""
         robot = self.ctrl.robot
         if not hasattr(self, "_limits"):
             names = robot.leg_joint_names("R") + robot.leg_joint_names("L")
@@ -207,6 +212,9 @@ class OnlineTargets:
             self._limits = (names, np.array([lim[n] for n in names]))
         names, lim = self._limits
         bad = np.flatnonzero((q < lim[:, 0]) | (q > lim[:, 1]))
+        if bad.size and self.ctrl.ik_clamp:  # held within the ranges (feedback.ik_limits)
+            np.clip(q, lim[:, 0], lim[:, 1], out=q)
+            return True
         if bad.size:
             j = int(bad[0])
             target = np.eye(4)
@@ -217,6 +225,7 @@ class OnlineTargets:
                 f"[{math.degrees(lim[j, 0]):.1f}, {math.degrees(lim[j, 1]):.1f}] deg "
                 "with the stabilizer's offset",
             )  # fmt: skip
+        return False
 
     def targets(self, t: float, stabilize, offsets=None) -> tuple[np.ndarray, np.ndarray]:
         """Leg position and velocity targets at time ``t``: linear between IK knots."""
@@ -295,6 +304,7 @@ class LoopRecord:
     steps_done: int
     replans: int
     estimates: list
+    ik_clamped_knots: int = 0
 
 
 def run_loop(

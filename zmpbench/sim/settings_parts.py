@@ -18,6 +18,8 @@ REFERENCE_SHAPES = ("switch", "linear", "cosine", "quintic")
 PELVIS_MODES = ("fixed_offset", "com_feedback")
 FEEDBACK_MODES = ("open_loop", "replan")
 ESTIMATORS = ("kinematic", "ground_truth")
+#: What a leg target past the leg's limits does (``feedback.ik_limits``).
+IK_LIMITS = ("stop", "clamp")
 ENGINES = ("pybullet", "mujoco")
 #: Sole models (``contact.sole``): four rigid sensor pads, or a Webots-like box sole.
 SOLES = ("pads", "box")
@@ -321,6 +323,12 @@ class FeedbackSettings:
             ``"plan"``: on the paper walk the kinematic velocity estimate jumps at the first
             stance switch (119 against 58 mm/s planned, at 1.1 s) and the MPC re-planning from it
             oscillates into an infeasible QP at 1.7 s; from the position error alone it walks.
+        ik_limits: what a leg target past the leg's limits does: ``"stop"`` (the walk ends as
+            an IK stop, counted apart from a fall: the default, and the paper's) or ``"clamp"``
+            (each angle held within its range and a target past the reach moved to the stretched
+            leg, :meth:`~zmpbench.robots.Robot.leg_ik_clamped`, as a position-controlled robot's
+            joint-limit guard does; the walk goes on and ``WalkResult.ik_clamped_knots`` counts
+            the knots clamped).
     """
 
     mode: str = "open_loop"
@@ -328,9 +336,11 @@ class FeedbackSettings:
     stabilizer: str = "identity"
     velocity_filter: float = 0.02
     replan_velocity: str = "plan"
+    ik_limits: str = "stop"
 
     def __post_init__(self) -> None:
         _choice("feedback.mode", self.mode, FEEDBACK_MODES)
+        _choice("feedback.ik_limits", self.ik_limits, IK_LIMITS)
         _choice("feedback.replan_velocity", self.replan_velocity, ("plan", "estimate"))
         _choice("feedback.estimator", self.estimator, ESTIMATORS)
         if not isinstance(self.stabilizer, str) or not self.stabilizer:

@@ -94,6 +94,8 @@ class WalkResult:
         versions: the engine's, the libraries' and Python's versions, for the record.
         feedback: ``"open_loop"`` or ``"replan"`` and the estimator (``"kinematic"``,
             ``"ground_truth"``); replans: how many generator ticks re-planned from the state.
+        ik_clamped_knots: with ``feedback.ik_limits = "clamp"``, how many IK knots had a leg
+            target held within the leg's limits (0 otherwise).
         terrain: the terrain walked on (None: the flat plane).
         vertical_zmp_error: per recorded sample, the ZMP shift the planned CoM's vertical motion
             causes (:meth:`WalkingController.vertical_zmp_error`) [m], (n, 2).
@@ -134,6 +136,7 @@ class WalkResult:
     versions: Mapping[str, str] = field(default_factory=dict)
     replans: int = 0
     pad_positions: np.ndarray | None = None
+    ik_clamped_knots: int = 0
 
     @property
     def feedback(self) -> str:
@@ -341,6 +344,7 @@ def simulate_walk(
         versions=versions(settings.engine),
         replans=rec.replans,
         pad_positions=pads_p,
+        ik_clamped_knots=rec.ik_clamped_knots,
     )
 
 

@@ -249,5 +249,7 @@ class WalkLoop:
             pad_forces=self.pad_f, pad_positions=self.pad_p, sole_positions=self.soles,
             fell=self.fell, time_of_fall=self.t_fall, fall_reason=self.reason, steps_done=k_done,
             replans=self.targets.replans if self.targets is not None else 0,
+            ik_clamped_knots=self.ctrl.ik_clamped_knots
+            + (self.targets.ik_clamped if self.targets is not None else 0),
             estimates=self.estimates,
         )  # fmt: skip
