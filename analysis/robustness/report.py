@@ -93,20 +93,24 @@ def _flag_line(flags: Sequence[tuple], terrain: str, phase: str) -> list[str]:
             f"within the stopping width): {text}.", ""]  # fmt: skip
 
 
-#: The re-planning modes compared with open loop, and their sections' titles.
-COMPARED = {"replan": "Re-planning", "replan_clamp": "Re-planning with clamped IK"}
+#: The re-planning modes compared with open loop: their sections' titles and their names in a
+#: sentence.
+COMPARED = {
+    "replan": ("Re-planning", "re-planning"),
+    "replan_clamp": ("Re-planning with clamped IK", "re-planning with clamped IK"),
+}
 
 
 def _compare(rows: Sequence[dict], directions: Sequence[float]) -> list[str]:
     """Each re-planning mode against open loop, per generator, terrain, phase and direction."""
     out: list[str] = []
-    for mode, title in COMPARED.items():
-        out += _compare_mode(rows, directions, mode, title)
+    for mode, (title, name) in COMPARED.items():
+        out += _compare_mode(rows, directions, mode, title, name)
     return out
 
 
-def _compare_mode(rows: Sequence[dict], directions: Sequence[float], mode: str, title: str
-                  ) -> list[str]:  # fmt: skip
+def _compare_mode(rows: Sequence[dict], directions: Sequence[float], mode: str, title: str,
+                  name: str) -> list[str]:  # fmt: skip
     idx = {(r["generator"], r["mode"], r["terrain"], r["phase"], r["direction_deg"]): r
            for r in rows}  # fmt: skip
     out = []
@@ -115,8 +119,8 @@ def _compare_mode(rows: Sequence[dict], directions: Sequence[float], mode: str, 
     if not pairs:
         return out
     out += [f"## {title} vs open loop", "",
-            f"Largest impulse survived {title.lower()} minus open loop [N s] (positive: "
-            f"{title.lower()} survives more).", "",
+            f"Largest impulse survived {name} minus open loop [N s] (positive: {name} "
+            "survives more).", "",
             "| generator, terrain, phase | " + " | ".join(f"{d:g}" for d in directions) + " |",
             "| --- " * (len(directions) + 1) + "|"]  # fmt: skip
     for g, t, ph in pairs:
