@@ -84,6 +84,9 @@ class StudyConfig:
         duration: of each push [s]. engine: the physics engine. stabilizer: the stabilizer of
             mode ``"stabilizer"``. n_steps: steps of the flat walk.
         random: the random disturbance sets, or None.
+        generator_params: ``(generator, ((name, value), ...))`` pairs: parameters a generator
+            of the study is built with (default: none, each generator's defaults), e.g.
+            ``(("linear_mpc", (("zmp_margin", 0.01),)),)``; checked by building it.
     """
 
     generators: tuple[str, ...] = ("convolution_sum", "preview_control", "linear_mpc",
@@ -103,6 +106,7 @@ class StudyConfig:
     stabilizer: str = "com_zmp"
     n_steps: int = 6
     random: RandomSets | None = field(default_factory=RandomSets)
+    generator_params: tuple[tuple[str, tuple[tuple[str, Any], ...]], ...] = ()
 
     def __post_init__(self) -> None:
         from analysis.robustness.bisection import (
@@ -148,8 +152,13 @@ class StudyConfig:
             raise ParameterError("stabilizer", self.stabilizer,
                                  f"one of {[s for s in list_stabilizers() if s != 'identity']}")  # fmt: skip
         integer("n_steps", self.n_steps, 2, 30, ParameterError)
+        object.__setattr__(self, "generator_params", _generator_params(self))
         if self.random is not None and not isinstance(self.random, RandomSets):
             raise ParameterError("random", self.random, "a RandomSets or None")
+
+    def params_of(self, generator: str) -> dict[str, Any]:
+        """The parameters ``generator`` is built with in this study (module docstring)."""
+        return dict(dict(self.generator_params).get(generator, ()))
 
     def modes_of(self, generator: str) -> list[str]:
         """The modes ``generator`` runs (the re-planning modes need ``replans_from_state``)."""
@@ -215,6 +224,36 @@ def _names(name: str, values: Any, accepted: Sequence[Any] | None, kind: type = 
         out.append(v)
     if len(set(out)) != len(out):
         raise ParameterError(name, values, "distinct values")
+    return tuple(out)
+
+
+def _generator_params(config: StudyConfig) -> tuple[tuple[str, tuple[tuple[str, Any], ...]], ...]:
+    """:attr:`StudyConfig.generator_params`, checked: each a generator of the study, once,
+    with parameters it takes (text values typed as the command line types them; a bad one is
+    the generator's typed error), in name order."""
+    from analysis.run_params import check_generator_params, coerce_params
+
+    items = config.generator_params
+    if isinstance(items, (str, bytes)) or not isinstance(items, Sequence):
+        raise ParameterError("generator_params", items, "(generator, ((name, value), ...)) pairs")
+    out, seen = [], set()
+    for item in items:
+        if (isinstance(item, (str, bytes)) or not isinstance(item, Sequence) or len(item) != 2
+                or item[0] not in config.generators or item[0] in seen):  # fmt: skip
+            raise ParameterError(
+                "generator_params", item,
+                f"(generator, ((name, value), ...)), each of {list(config.generators)} once",
+            )  # fmt: skip
+        name, params = item
+        try:
+            given = {str(k): v for k, v in dict(params).items()}
+        except (TypeError, ValueError):
+            raise ParameterError("generator_params", item, "(name, value) pairs") from None
+        typed = coerce_params(name, given)
+        check_generator_params(name, typed)
+        pairs = tuple(sorted(typed.items()))
+        seen.add(name)
+        out.append((name, pairs))
     return tuple(out)
 
 

@@ -34,6 +34,19 @@ def _number(flag: str, text: str) -> float:
         raise ParameterError(flag, text, "a number") from None
 
 
+def _param(item: str) -> tuple[str, tuple[tuple[str, Any], ...]]:
+    """``--param GEN:NAME=V[;NAME=V]`` as ``(GEN, ((NAME, V), ...))`` (values parsed as the
+    command line's other assignments are)."""
+    from analysis.sweep_grid import parse_assignment
+    from zmpbench.errors import ParameterError
+
+    gen, sep, rest = item.partition(":")
+    if not sep or not gen.strip() or not rest.strip():
+        raise ParameterError("--param", item, "GENERATOR:NAME=VALUE[;NAME=VALUE]")
+    pairs = [parse_assignment(a, "--param") for a in rest.split(";") if a.strip()]
+    return gen.strip(), tuple(pairs)
+
+
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--preset", default="ci", choices=("ci", "full"),
                    help="ci: a few standing cells (tests); full: the issue's table (default ci)")  # fmt: skip
@@ -51,6 +64,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--gallop-ratio", default=None, metavar="R",
                    help="guided search's gallop step, a ratio > 1 (default 1.19)")  # fmt: skip
     p.add_argument("--engine", default=None, choices=("pybullet", "mujoco"))
+    p.add_argument("--param", action="append", default=[], metavar="GEN:NAME=V[;NAME=V]",
+                   help="build generator GEN with these parameters (repeatable), e.g. "
+                   "linear_mpc:zmp_margin=0.01")  # fmt: skip
     p.add_argument("--no-random", action="store_true", help="skip the random disturbance sets")
     p.add_argument("--executor", choices=("serial", "process", "dask"), default="process")
     p.add_argument("--workers", type=int, default=None, metavar="N")
@@ -72,6 +88,8 @@ def config_from(args: argparse.Namespace) -> Any:
         changes["bracket"] = b
     if args.engine is not None:
         changes["engine"] = args.engine
+    if args.param:
+        changes["generator_params"] = tuple(_param(item) for item in args.param)
     if args.search is not None:
         changes["search"] = args.search
     for name in ("guess_factor", "gallop_ratio"):

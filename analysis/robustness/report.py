@@ -210,7 +210,9 @@ def render(config: StudyConfig, bis: Sequence[dict], rnd: Sequence[dict], plots:
         f"({config.stabilizer})"
         + (", replan_clamp (re-planning, leg targets held within the leg's limits instead of "
            "an IK stop)" if "replan_clamp" in config.modes else "")
-        + ".", "",
+        + "."
+        + "".join(f" {g} built with " + ", ".join(f"{k} = {v!r}" for k, v in ps) + "."
+                  for g, ps in config.generator_params), "",
         "Cells: `value / bound` [N s]; `*` above the bound (an impulse at rest), `**` above "
         f"even the bound of a {config.duration:g} s push with the ZMP on the edge throughout "
         "(the bound times wT e^wT / (e^wT - 1), 1.36 at 0.1 s), `>` survived the bracket's top, "

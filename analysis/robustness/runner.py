@@ -51,7 +51,12 @@ def run_task(task: tuple[str, Any]) -> list[dict[str, Any]]:
 
 
 def config_doc(config: StudyConfig) -> dict[str, Any]:
-    return json.loads(json.dumps(dataclasses.asdict(config)))
+    """The configuration as ``study.json`` holds it; ``generator_params`` only when set (the
+    studies written before it existed hold the same document)."""
+    doc = json.loads(json.dumps(dataclasses.asdict(config)))
+    if not doc["generator_params"]:
+        del doc["generator_params"]
+    return doc
 
 
 def plan_tasks(config: StudyConfig, done: dict[str, Any]) -> tuple[list, int, int]:

@@ -71,8 +71,8 @@ class GroupWalk:
         self.config, self.group = config, group
         plan, terrain = plan_of(config, group["terrain"])
         self.session = WalkSession(
-            plan, group["generator"], settings=walk_settings(config, group["mode"]),
-            terrain=terrain,
+            plan, group["generator"], config.params_of(group["generator"]) or None,
+            settings=walk_settings(config, group["mode"]), terrain=terrain,
         )  # fmt: skip
         dt = self.session.dt
         n_dur = max(1, int(round(config.duration / dt)))

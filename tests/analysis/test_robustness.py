@@ -192,6 +192,28 @@ def test_the_clamped_ik_mode_is_asked_for_and_re_plans_with_clamped_legs():
     assert walk_settings(config, "replan").feedback.ik_limits == "stop"
 
 
+def test_generator_params_build_the_study_s_generator_and_leave_old_studies_alone():
+    """``--param linear_mpc:zmp_margin=0.01``: typed, checked, recorded in study.json only when
+    set (a study written before the field existed holds the same document), and bad values are
+    the generator's typed errors."""
+    from analysis.robustness.command import _param
+    from analysis.robustness.runner import config_doc
+
+    config = preset("full", generators=("linear_mpc",),
+                    generator_params=(_param("linear_mpc:zmp_margin=0.01"),))  # fmt: skip
+    assert config.params_of("linear_mpc") == {"zmp_margin": 0.01}
+    assert config_doc(config)["generator_params"] == [["linear_mpc", [["zmp_margin", 0.01]]]]
+    assert "generator_params" not in config_doc(PRESETS["full"])
+    for bad, name in [((("linear_mpc", (("zmp_margin", "-1"),)),), "linear_mpc.zmp_margin"),
+                      ((("preview_control", ()),), "generator_params"),
+                      ("x", "generator_params")]:  # fmt: skip
+        with pytest.raises(ParameterError) as err:
+            preset("full", generators=("linear_mpc",), generator_params=bad)
+        assert err.value.name == name
+    with pytest.raises(ParameterError):
+        _param("linear_mpc")
+
+
 def test_the_generators_past_the_paper_are_in_the_study_where_they_can_walk():
     """Issue 14: both new generators enter the study; herdt_mpc chooses footsteps on flat ground
     only (a typed error elsewhere), so it gets standing and flat cells and none on the others."""
