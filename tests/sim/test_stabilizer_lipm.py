@@ -238,3 +238,53 @@ def test_damping_step_is_its_numpy_form_bit_for_bit():
         assert fast.theta.tobytes() == ref.theta.tobytes()
         kinds.add(tuple(bool(w > 1.0) for w in ref._wrench[:, 0]))
     assert kinds == {(True, True), (True, False), (False, True), (False, False)}
+
+
+def _tilted_leg(side: str) -> np.ndarray:
+    """Leg angles (6,) of a bent leg whose sole is yawed, pitched (as on a 10 degree slope) and
+    rolled: the foot frame is not the pelvis frame about any axis."""
+    yaw = 0.3 if side == "L" else -0.3
+    roll = 0.06 if side == "L" else -0.04
+    return np.array([yaw, 0.05, -0.6, 1.2, -0.6 + math.radians(10.0), roll])
+
+
+def _pads_of(robot, side: str, q: np.ndarray) -> np.ndarray:
+    """The sole's four pads (4, 3) in the pelvis frame for leg angles ``q`` (leg FK)."""
+    sole = robot.leg_fk(side, q)
+    off = np.c_[np.asarray(robot.sole.pad_offsets, dtype=float), np.zeros(4), np.ones(4)]
+    return (off @ sole.T)[:, :3]
+
+
+@pytest.mark.parametrize("side", ["L", "R"])
+@pytest.mark.parametrize("axis", [0, 1])  # the CoP off its desired point along sole x, y
+def test_a_tilted_foot_yields_to_the_pressure_off_its_desired_point(side, axis):
+    """Frames and signs of the foot damping on a yawed, pitched and rolled foot, each side: the
+    foot alone loaded, its pressure 10 mm off its pads' centre (the desired point) along its
+    own x (forward) or y (left) axis. The law's ankle offset, put through the leg's FK, must
+    raise the overloaded pads and lower the others along the sole's normal (the foot yields,
+    moving the pressure back: a damper), and turn the sole about the axis the pressure is off
+    along only (no cross-talk between pitch and roll beyond the tilt's cosines)."""
+    robot = get_robot()
+    s = _stabilizer()
+    q = _tilted_leg(side)
+    pads = _pads_of(robot, side, q)
+    sole = robot.leg_fk(side, q)
+    rel = np.asarray(robot.sole.pad_offsets, dtype=float)[:, axis]
+    w = 10.0 * (1.0 + 0.010 / rel)  # |rel| is the same on every pad: CoP 10 mm along the axis
+    assert (w @ rel) / w.sum() == pytest.approx(0.010, rel=1e-12)
+    loaded = np.r_[w, np.zeros(4)] if side == "L" else np.r_[np.zeros(4), w]
+    pos = np.zeros((8, 3))
+    pos[(0 if side == "L" else 4) : (4 if side == "L" else 8)] = pads
+    pos[(4 if side == "L" else 0) : (8 if side == "L" else 4)] = pads + [0.0, 1.0, 0.0]
+    s._filter_pads(loaded, pos, 1.0)
+    s._t_obs = 0.0
+    centre = pads[:, :2].mean(axis=0)
+    s._damp(KNOT, centre, loaded, pos)  # desired centre of pressure: the pads' centre
+    row = 1 if side == "L" else 0
+    assert abs(s.theta[row, 1 - axis]) < 0.02 * abs(s.theta[row, axis])
+    dq = np.zeros(6)
+    dq[4:] = s.theta[row]
+    moved = _pads_of(robot, side, q + dq * 1e3)  # scaled up: a measurable turn
+    rise = (moved - pads) @ sole[:3, 2]  # along the sole's normal
+    over = rel > 0.0
+    assert np.all(rise[over] > 0.0) and np.all(rise[~over] < 0.0)
