@@ -19,6 +19,9 @@ Published laws here and in plug-in modules:
 * ``"lipm_tracking"`` (:class:`~zmpbench.sim.stabilizer_lipm.LipmTrackingStabilizer`): Kajita et
   al. 2010's ZMP feedback with foot damping control, as in hrpsys-base's Stabilizer; it leaves
   the CoM command alone and turns the ankles (:meth:`Stabilizer.leg_offsets`).
+* ``"edge_damping"`` (:class:`~zmpbench.sim.stabilizer_edge.EdgeDampingStabilizer`): the same
+  foot damping with no ZMP feedback, acting only while a foot's centre of pressure is near an
+  edge of its sole (a foot resting on one edge turns onto its other pads).
 """
 
 from __future__ import annotations
@@ -184,4 +187,5 @@ def get_stabilizer(name: str) -> Stabilizer:
 
 
 # the plug-in laws shipped with the package register themselves on import
+from zmpbench.sim import stabilizer_edge as _stabilizer_edge  # noqa: E402, F401
 from zmpbench.sim import stabilizer_lipm as _stabilizer_lipm  # noqa: E402, F401
