@@ -27,10 +27,13 @@ and rocking between its edges).
 
 Gains from the robot's figures, the same on every terrain:
 
-* ``D = DAMPING_INERTIAS * I_a / tau_f``: the high-frequency loop gain ``1 / DAMPING_INERTIAS``
-  while a flat foot's CoP is in the band; ``I_a`` (:func:`ankle_inertia`) from the model's links
-  in the crouch pose (HOAP-2: 0.41 kg m^2, 45 % above ``m h^2``: the other leg and the arms sit
-  off the stance ankle's axis), ``tau_f`` = :attr:`EdgeDampingStabilizer.WRENCH_FILTER_S`;
+* ``D = DAMPING_INERTIAS * I_a / tau_f`` with :data:`DAMPING_INERTIAS` = 2: the high-frequency
+  loop gain is 0.5 (a gain margin of 2) while a flat foot's CoP is in the band; ``I_a``
+  (:func:`ankle_inertia`) from the model's links in the crouch pose (HOAP-2: 0.41 kg m^2, 45 %
+  above ``m h^2``: the other leg and the arms sit off the stance ankle's axis), ``tau_f`` =
+  :attr:`EdgeDampingStabilizer.WRENCH_FILTER_S` = 30 ms (HOAP-2: D = 27.3 N m s/rad). At the
+  bound itself (1, D = 13.6) a foot turns off its edge twice as fast: better on the slopes up,
+  but one walk that meets the targets open loop no longer does (``docs/simulation.md``);
 * ``T`` = hrpsys' 1.5 s Froude-scaled (as ``lipm_tracking``: 0.81 s), the offsets' relaxation;
 * the margin :data:`EDGE_MARGIN_FRACTION` of the pads' smaller half-size (HOAP-2: 25 mm, so 8.3 mm).
 """
@@ -47,8 +50,9 @@ from zmpbench.sim.stabilizer import register_stabilizer
 from zmpbench.sim.stabilizer_lipm import LOADED_N, LipmTrackingStabilizer, scaled_gains
 
 #: ``D tau_f / I_a``: the damping as a multiple of the body's inertia about the stance ankle's
-#: roll axis over the wrench filter's time constant (the fast loop's stability bound is 1).
-DAMPING_INERTIAS = 1.0
+#: roll axis over the wrench filter's time constant (the flat foot's loop gain at high frequency
+#: is its inverse; the bound is 1).
+DAMPING_INERTIAS = 2.0
 #: The dead band's width as a fraction of the pads' smaller half-size (the rectangle's inner part
 #: where the ankles do not move is the pads' rectangle shrunk by it on every side).
 EDGE_MARGIN_FRACTION = 1.0 / 3.0
@@ -110,9 +114,9 @@ class EdgeDampingStabilizer(LipmTrackingStabilizer):
 
     name = "edge_damping"
     needs_estimate = False
-    #: The sensed wrench's filter [s]: 10 physics steps, so that a foot's CoP settles on an edge
-    #: within a fifth of the 0.1 s rocking period the law is to stop.
-    WRENCH_FILTER_S = 0.01
+    #: The sensed wrench's filter [s], ``lipm_tracking``'s (measured: 10 ms, so D three times as
+    #: large for the same loop gain, turned a foot off its edge more slowly: docs/simulation.md).
+    WRENCH_FILTER_S = 0.03
 
     def __init__(self) -> None:
         super().__init__()
