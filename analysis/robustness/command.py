@@ -64,6 +64,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--gallop-ratio", default=None, metavar="R",
                    help="guided search's gallop step, a ratio > 1 (default 1.19)")  # fmt: skip
     p.add_argument("--engine", default=None, choices=("pybullet", "mujoco"))
+    p.add_argument("--stabilizer", default=None, metavar="NAME",
+                   help="the stabilizer of mode stabilizer (default com_zmp)")  # fmt: skip
     p.add_argument("--param", action="append", default=[], metavar="GEN:NAME=V[;NAME=V]",
                    help="build generator GEN with these parameters (repeatable), e.g. "
                    "linear_mpc:zmp_margin=0.01")  # fmt: skip
@@ -88,6 +90,8 @@ def config_from(args: argparse.Namespace) -> Any:
         changes["bracket"] = b
     if args.engine is not None:
         changes["engine"] = args.engine
+    if args.stabilizer is not None:
+        changes["stabilizer"] = args.stabilizer
     if args.param:
         changes["generator_params"] = tuple(_param(item) for item in args.param)
     if args.search is not None:

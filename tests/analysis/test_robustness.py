@@ -274,7 +274,9 @@ def test_second_run_does_no_work(tmp_path, monkeypatch):
 @pytest.mark.parametrize(
     "argv",
     [["--directions", "0,400"], ["--directions", "north"], ["--phases", "mid_stance"],
-     ["--bracket", "3,1"], ["--bracket", "1"], ["--modes", "closed"]],
+     ["--bracket", "3,1"], ["--bracket", "1"], ["--modes", "closed"],
+     ["--stabilizer", "identity"], ["--stabilizer", "nope"],
+     ["--param", "linear_mpc"], ["-g", "linear_mpc", "--param", "linear_mpc:zmp_margin=-1"]],
 )  # fmt: skip
 def test_command_bad_input_exit_code_2(argv, tmp_path, capsys):
     assert main(["robustness", "--out", str(tmp_path / "o"), *argv]) == 2
