@@ -64,7 +64,7 @@ def config_from_args(args: argparse.Namespace) -> ladder.LadderConfig:
     """The :class:`~analysis.ladder.LadderConfig` of the parsed options (errors name them)."""
     from analysis.cli_inputs import choose_names
     from analysis.run_params import coerce, known_terrains
-    from analysis.sweep_grid import parse_assignment, sim_setting_types
+    from analysis.sweep_grid import parse_assignment, parse_generator_params, sim_setting_types
     from zmpbench.registry import list_generators
     from zmpbench.sim.settings import WalkSettings
 
@@ -73,11 +73,7 @@ def config_from_args(args: argparse.Namespace) -> ladder.LadderConfig:
     extra = []
     for item in args.variant:
         with option("--variant"):
-            gen, colon, rest = item.partition(":")
-            if not colon or not gen.strip() or not rest.strip():
-                raise ladder.ParameterError("--variant", item, "GENERATOR:NAME=VALUE[;NAME=VALUE]")
-            params = dict(parse_assignment(a, "--variant") for a in rest.split(";") if a.strip())
-            extra.append((gen.strip(), params))
+            extra.append(parse_generator_params(item, "--variant"))
     with option("--variant" if extra else "--generators"):
         variants = ladder.variants(gens, extra)
     terrains = choose_names(args.terrains, known_terrains(), "terrains")

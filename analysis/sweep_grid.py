@@ -57,6 +57,15 @@ def parse_assignment(text: str, option: str) -> tuple[str, str]:
     return name.strip(), value.strip()
 
 
+def parse_generator_params(text: str, option: str) -> tuple[str, dict[str, str]]:
+    """``"GEN:NAME=VALUE[;NAME=VALUE]"`` -> (GEN, {NAME: VALUE}) (``--variant``, ``--param``);
+    :class:`ParameterError` naming ``option`` otherwise."""
+    gen, colon, rest = text.partition(":")
+    if not colon or not gen.strip() or not rest.strip():
+        raise ParameterError(option, text, "GENERATOR:NAME=VALUE[;NAME=VALUE]")
+    return gen.strip(), dict(parse_assignment(a, option) for a in rest.split(";") if a.strip())
+
+
 def parse_grid(items: Iterable[str]) -> dict[str, list[str]]:
     """``["max_jerk=10,20", "param.horizon=16,32"]`` -> ``{"max_jerk": ["10", "20"], ...}``."""
     grid: dict[str, list[str]] = {}

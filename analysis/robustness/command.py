@@ -37,14 +37,10 @@ def _number(flag: str, text: str) -> float:
 def _param(item: str) -> tuple[str, tuple[tuple[str, Any], ...]]:
     """``--param GEN:NAME=V[;NAME=V]`` as ``(GEN, ((NAME, V), ...))`` (values parsed as the
     command line's other assignments are)."""
-    from analysis.sweep_grid import parse_assignment
-    from zmpbench.errors import ParameterError
+    from analysis.sweep_grid import parse_generator_params
 
-    gen, sep, rest = item.partition(":")
-    if not sep or not gen.strip() or not rest.strip():
-        raise ParameterError("--param", item, "GENERATOR:NAME=VALUE[;NAME=VALUE]")
-    pairs = [parse_assignment(a, "--param") for a in rest.split(";") if a.strip()]
-    return gen.strip(), tuple(pairs)
+    gen, params = parse_generator_params(item, "--param")
+    return gen, tuple(params.items())
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

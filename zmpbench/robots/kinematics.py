@@ -190,13 +190,9 @@ class LegKinematics:
         r1 = a01 * d0 + a11 * d1 + a21 * d2
         r2 = a02 * d0 + a12 * d1 + a22 * d2
         c = math.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
-        clamped = False
-        if clamp:
-            q4, clamped = self._knee_clamped(s, c)
-            if c > (self._thigh + self._shank) * (1.0 + REACH_TOL):
-                c = self._thigh + self._shank  # the ankle moved towards the hip, stretched
-        else:
-            q4 = self._knee(s, t, c)
+        q4, clamped = self._knee(s, t, c, clamp)
+        if clamp and c > (self._thigh + self._shank) * (1.0 + REACH_TOL):
+            c = self._thigh + self._shank  # the ankle moved towards the hip, stretched
         a_len = self._thigh
         lim = self._limits_rad[s]
         q6 = math.atan2(r1, r2)
@@ -234,40 +230,33 @@ class LegKinematics:
             )
         return q, False
 
-    def _knee_clamped(self, s: Side, c: float) -> tuple[float, bool]:
-        """:meth:`_knee` held within the leg's reach and the knee's range, and whether it was."""
-        a_len, b_len = self._thigh, self._shank
-        if c > (a_len + b_len) * (1.0 + REACH_TOL):
-            return 0.0, True  # stretched
-        cos_knee = (c * c - a_len * a_len - b_len * b_len) / (2.0 * a_len * b_len)
-        cos_knee = min(1.0, cos_knee)
-        clamped = cos_knee < -1.0
-        q4 = math.acos(max(-1.0, cos_knee))
-        hi = self._limits_rad[s]["knee"][1]
-        if q4 > hi + LIMIT_TOL_RAD:
-            return hi, True
-        return q4, clamped
-
-    def _knee(self, s: Side, t: np.ndarray, c: float) -> float:
-        """The knee angle [rad] for a hip-ankle distance ``c`` [m] (the law of cosines), or an
-        :class:`UnreachableError` past the reach, below the folded leg or past the knee's limit."""
+    def _knee(self, s: Side, t: np.ndarray, c: float, clamp: bool = False) -> tuple[float, bool]:
+        """The knee angle [rad] for a hip-ankle distance ``c`` [m] (the law of cosines), and
+        whether it was clamped: past the reach, below the folded leg or past the knee's limit an
+        :class:`UnreachableError`, or with ``clamp`` the stretched leg (0), the folded one or the
+        limit."""
         a_len, b_len = self._thigh, self._shank
         reach = a_len + b_len
         if c > reach * (1.0 + REACH_TOL):
+            if clamp:
+                return 0.0, True  # stretched
             raise UnreachableError(
                 s, t, "reach", f"hip-ankle distance {c:.6f} m > thigh+shank {reach:.6f} m"
             )
         cos_knee = (c * c - a_len * a_len - b_len * b_len) / (2.0 * a_len * b_len)
         cos_knee = min(1.0, cos_knee)  # round-off within REACH_TOL only
-        if cos_knee < -1.0:
+        folded = cos_knee < -1.0
+        if folded and not clamp:
             raise UnreachableError(s, t, "knee", "hip-ankle distance too short")
-        q4 = math.acos(cos_knee)
+        q4 = math.acos(max(-1.0, cos_knee))
         hi = self._limits_rad[s]["knee"][1]
         if q4 > hi + LIMIT_TOL_RAD:
+            if clamp:
+                return hi, True
             raise UnreachableError(
                 s, t, "knee", f"needs knee {math.degrees(q4):.3f} deg > {math.degrees(hi):.1f} deg"
             )
-        return q4
+        return q4, folded
 
     def _fk_matches(self, hip_y: float, q: tuple[float, ...], t: np.ndarray) -> bool:
         """Whether FK of ``q`` (floats, :meth:`leg_fk`'s chain) is ``t`` to 1e-9 (every entry)."""
@@ -323,7 +312,7 @@ class LegKinematics:
         # hip seen from the ankle, in foot axes
         r = r_foot.T @ (self.hip_position(s) - ankle)
         c = float(np.linalg.norm(r))
-        q4 = self._knee(s, t, c)
+        q4, _ = self._knee(s, t, c)
         a_len = self._thigh
         lim = self._limits_rad[s]
         # ankle: roll from the lateral component, pitch from the sagittal one
