@@ -25,10 +25,8 @@ def make_world(
     settings: WalkSettings, robot: Any, terrain: Any = None, gui: bool = False, pose: Any = None
 ) -> World:
     """The world of ``settings.engine`` with ``robot`` on ``terrain`` (None: flat ground).
-    ``pose``: the walk's initial joint angles, where ``servo.lock_upper_body`` (PyBullet only)
-    fixes the joints that are not the legs' (default the robot's standing pose)."""
+    ``pose``: the walk's initial joint angles, where ``servo.lock_upper_body`` fixes the joints
+    that are not the legs' (default the robot's standing pose)."""
     module, cls = ENGINES[settings.engine].split(":")
     world_cls = getattr(import_module(module), cls)
-    if settings.servo.lock_upper_body:
-        return world_cls.from_settings(settings, robot, terrain, gui, pose=pose)
-    return world_cls.from_settings(settings, robot, terrain, gui)
+    return world_cls.from_settings(settings, robot, terrain, gui, pose=pose)

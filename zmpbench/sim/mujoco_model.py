@@ -6,7 +6,9 @@ so masses, CoMs, inertias, joint axes, limits and collision boxes are those of o
 the root link, static bodies kept (``fusestatic`` off, so that the sole and pad links stay
 bodies to read), a servo per joint (a joint-equality constraint and a motor for its torque
 limit), the sole model, collision filters, the ground and the contact parameters. No
-self-collision (as PyBullet's URDF default).
+self-collision (as PyBullet's URDF default). Joints locked at an angle (``servo.lock_upper_body``)
+are read from the same locked copy of the URDF as PyBullet's (:mod:`zmpbench.sim.joint_lock`):
+fixed joints, no servo.
 
 **Soles** (``contact.sole``): ``"pads"`` keeps the URDF's four sensor spheres as the only
 colliding geoms of the sole; ``"box"`` disables them and adds a box of :data:`BOX_SOLE_SIZE_M`
@@ -28,11 +30,14 @@ Without ``contact.stiffness`` the contact is MuJoCo's near-rigid one (:func:`sti
 
 from __future__ import annotations
 
+import os
+from collections.abc import Mapping
 from typing import Any
 
 import mujoco
 import numpy as np
 
+from zmpbench.sim.joint_lock import locked_urdf
 from zmpbench.terrain.mujoco_geometry import add_terrain
 
 #: The Webots-like box sole [m]: length, width, thickness (``Hoap2.proto``'s sole box).
@@ -92,10 +97,12 @@ def build_model(
     friction: float,
     iterations: int,
     terrain: Any = None,
+    locked: Mapping[str, float] | None = None,
 ) -> mujoco.MjModel:
     """The compiled model (module docstring). Geoms are named: ``ground``/``block<i>`` for the
-    terrain, ``<link>_pad`` for the pads, ``<sole link>_box`` for the box soles."""
-    spec = _spec(robot, timestep, bandwidth, sole, friction, iterations, terrain)
+    terrain, ``<link>_pad`` for the pads, ``<sole link>_box`` for the box soles. ``locked``:
+    joint name -> angle [rad] of the joints fixed at that angle (servos on the others only)."""
+    spec = _spec(robot, timestep, bandwidth, sole, friction, iterations, terrain, locked or {})
     contact_geoms = _sole_geoms(spec, robot, sole)
     if stiffness is None:
         return spec.compile()
@@ -116,8 +123,16 @@ def _spec(
     friction: float,
     iterations: int,
     terrain: Any,
+    locked: Mapping[str, float],
 ) -> Any:
-    spec = mujoco.MjSpec.from_file(str(robot.urdf_path))
+    if locked:
+        path = locked_urdf(robot.urdf_path, locked)
+        try:
+            spec = mujoco.MjSpec.from_file(path)
+        finally:
+            os.remove(path)
+    else:
+        spec = mujoco.MjSpec.from_file(str(robot.urdf_path))
     spec.compiler.fusestatic = False
     spec.compiler.discardvisual = True
     spec.option.timestep = timestep
@@ -134,7 +149,7 @@ def _spec(
         g.solref, g.solimp = list(stiff), list(STIFF_SOLIMP)
     solref, _ = servo_solref(bandwidth, timestep)
     tau = float(robot.max_torque)
-    for name in robot.joint_names:
+    for name in (n for n in robot.joint_names if n not in locked):
         servo = spec.add_equality()  # the servo, solved with the contacts
         servo.name = name
         servo.type = mujoco.mjtEq.mjEQ_JOINT

@@ -35,6 +35,7 @@ import numpy as np
 
 from zmpbench.checks import boolean, in_range, integer, positive
 from zmpbench.errors import ParameterError
+from zmpbench.sim.joint_lock import check_locked, upper_body_angles
 from zmpbench.sim.mujoco_model import (
     build_model,
     joint_dof_address,
@@ -70,6 +71,9 @@ class MuJoCoWorld(World):
         solver_iterations: the Newton solver's most iterations.
         terrain: a :class:`zmpbench.terrain.Terrain` instead of the plane at z = 0.
         gui: open MuJoCo's passive viewer (needs a display); the numbers are the same.
+        locked_joints: joint name -> angle [rad] of joints loaded as fixed joints at that angle
+            (:mod:`.joint_lock`; ``servo.lock_upper_body``): no servo, one degree of freedom
+            less each; they are read at that angle with zero velocity and torque.
     """
 
     def __init__(
@@ -85,6 +89,7 @@ class MuJoCoWorld(World):
         solver_iterations: int = 100,
         terrain: Any = None,
         gui: bool = False,
+        locked_joints: Mapping[str, float] | None = None,
     ) -> None:
         from zmpbench.robots import Robot
         from zmpbench.terrain.base import check_terrain
@@ -102,6 +107,7 @@ class MuJoCoWorld(World):
                                  error=ParameterError)  # fmt: skip
             damping = in_range("damping", damping, 0.0, 1e7, error=ParameterError)
         check_terrain(terrain)
+        self.locked = check_locked(locked_joints, robot)
         self.robot_model = robot
         self.timestep = positive("timestep", timestep, ParameterError)
         self.servo_model = servo_model
@@ -113,20 +119,27 @@ class MuJoCoWorld(World):
         self._lam = self.bandwidth if servo_model == "stiff" else WEBOTS_SERVO_P
         self.model = m = build_model(
             robot, timestep=self.timestep, bandwidth=self._lam, sole=sole, stiffness=stiffness, damping=damping,
-            friction=friction, iterations=iterations, terrain=terrain,
+            friction=friction, iterations=iterations, terrain=terrain, locked=self.locked,
         )  # fmt: skip
         self.data = mujoco.MjData(m)
         self.terrain = terrain
         self.joint_names = tuple(robot.joint_names)
         self.leg_joint_names = robot.leg_joint_names("R") + robot.leg_joint_names("L")
+        # the servoed joints (all but the locked ones), in joint order: the columns of the
+        # servo arrays below; the Measurement's joint arrays have every joint
+        self._moving = tuple(n for n in self.joint_names if n not in self.locked)
+        self._movable = np.array(
+            [i for i, n in enumerate(self.joint_names) if n not in self.locked]
+        )
+        self._locked_q = np.array([self.locked.get(n, 0.0) for n in self.joint_names])
         self.max_torque = float(robot.max_torque)
         self.max_velocity = float(robot.max_velocity)
         self.total_mass = float(m.body_subtreemass[1])
-        self._qadr = joint_qpos_address(m, self.joint_names)
-        self._dadr = joint_dof_address(m, self.joint_names)
-        nj = len(self.joint_names)
+        self._qadr = joint_qpos_address(m, self._moving)
+        self._dadr = joint_dof_address(m, self._moving)
+        nj = len(self._moving)
         for kind in (m.actuator, m.equality):
-            if [kind(n).id for n in self.joint_names] != list(range(nj)):
+            if [kind(n).id for n in self._moving] != list(range(nj)):
                 raise RuntimeError("servos are not in joint order")
         _, beta = servo_solref(self._lam, self.timestep)
         # the stiff servo feeds the target velocity forward: its lag (beta + lam)/(beta lam)
@@ -150,7 +163,7 @@ class MuJoCoWorld(World):
         self._eq_col = m.eq_data[:, 0]
         self._mj_step = mujoco.mj_step
         self._eq_type = int(mujoco.mjtConstraint.mjCNSTR_EQUALITY)
-        col = {n: i for i, n in enumerate(self.joint_names)}
+        col = {n: i for i, n in enumerate(self._moving)}
         self._legs = np.array([col[n] for n in self.leg_joint_names], dtype=int)
         self._col = col
         self.root = 1  # the free body
@@ -184,8 +197,8 @@ class MuJoCoWorld(World):
             inv = np.linalg.inv(poses[robot.sole_link(s)])
             self._sensor_xy.append(np.array([(inv @ poses[n])[:2, 3] for n in robot.pad_links(s)]))
         self._n_pads = n_pads
-        self._q_target = np.zeros(len(self.joint_names))
-        self._qd_target = np.zeros(len(self.joint_names))
+        self._q_target = np.zeros(nj)
+        self._qd_target = np.zeros(nj)
         self._push: np.ndarray | None = None
         self.steps = 0
         self._viewer = None
@@ -199,10 +212,13 @@ class MuJoCoWorld(World):
 
     @classmethod
     def from_settings(
-        cls, settings: Any, robot: Any, terrain: Any = None, gui: bool = False
-    ) -> MuJoCoWorld:
+        cls, settings: Any, robot: Any, terrain: Any = None, gui: bool = False,
+        pose: Mapping[str, float] | None = None,
+    ) -> MuJoCoWorld:  # fmt: skip
         """The world a walk with these :class:`~zmpbench.sim.settings.WalkSettings` runs in:
-        the stiff servo's bandwidth is PyBullet's ``position_gain / (velocity_gain dt)``."""
+        the stiff servo's bandwidth is PyBullet's ``position_gain / (velocity_gain dt)``.
+        ``pose``: the walk's initial joint angles (default the robot's standing pose), at which
+        ``servo.lock_upper_body`` fixes the joints that are not the legs'."""
         from zmpbench.sim.settings import servo_gain
 
         sv, ct, dt = settings.servo, settings.contact, settings.timing.physics_dt
@@ -215,6 +231,7 @@ class MuJoCoWorld(World):
             bandwidth=servo_gain(settings) / (dt * sv.velocity_gain), sole=ct.sole,
             stiffness=ct.stiffness, damping=ct.damping, lateral_friction=ct.lateral_friction,
             solver_iterations=ct.solver_iterations, terrain=terrain, gui=gui,
+            locked_joints=upper_body_angles(robot, pose) if sv.lock_upper_body else None,
         )  # fmt: skip
 
     # -- the World interface -------------------------------------------------------------------
@@ -230,16 +247,21 @@ class MuJoCoWorld(World):
         q, base = standing_placement(
             self.robot_model, names, joint_angles, base_pose, ground_height
         )  # the same placement as PyBullet's
+        for n, angle in self.locked.items():
+            if q[n] != angle:
+                raise ParameterError(
+                    f"joint_angles[{n!r}]", q[n], f"{angle!r}, the angle the joint is locked at"
+                )
         m, d = self.model, self.data
         mujoco.mj_resetData(m, d)
         d.qpos[0:3] = base[:3, 3]
         quat = np.zeros(4)
         mujoco.mju_mat2Quat(quat, np.ascontiguousarray(base[:3, :3]).reshape(9))
         d.qpos[3:7] = quat
-        qv = np.array([q[n] for n in names])
+        qv = np.array([q[n] for n in self._moving])
         d.qpos[self._qadr] = qv
         self._q_target = qv.copy()
-        self._qd_target = np.zeros(len(names))
+        self._qd_target = np.zeros(len(qv))
         self._push = None
         self._sat[:] = 0.0
         self._saturated = False
@@ -255,9 +277,13 @@ class MuJoCoWorld(World):
         self._qd_target[self._legs] = qd
 
     def set_joint_targets(self, targets: Mapping[str, float]) -> None:
-        col = self._col
-        idx = [col[name] for name in targets]  # KeyError on an unknown name
-        self._q_target[idx] = [float(v) for v in targets.values()]
+        col, locked = self._col, self.locked
+        for name, q in targets.items():
+            if name in locked and float(q) != locked[name]:
+                raise ParameterError(f"targets[{name!r}]", q, f"{locked[name]!r}, the locked angle")
+        moving = {n: v for n, v in targets.items() if n not in locked}
+        idx = [col[name] for name in moving]  # KeyError on an unknown name
+        self._q_target[idx] = [float(v) for v in moving.values()]
         self._qd_target[idx] = 0.0
 
     def apply_push(self, force: tuple[float, float, float]) -> None:
@@ -376,10 +402,15 @@ class MuJoCoWorld(World):
             forces = np.zeros(n_pads)
         w, x, y, z = self._qpos_all[3:7].tolist()
         xpos = self._xpos
+        q, qd, tau = self._qpos.copy(), self._qvel.copy(), self._tau.copy()
+        if self.locked:
+            n, cols = len(self._locked_q), self._movable
+            q, qd, tau = self._locked_q.copy(), np.zeros(n), np.zeros(n)
+            q[cols], qd[cols], tau[cols] = self._qpos, self._qvel, self._tau
         return Measurement(
             forces, xpos.take(self._pad_bodies, axis=0), xpos.take(self._sole_bodies, axis=0),
             self._subtree_com[self.root].copy(), self._xipos[self.root].copy(), (x, y, z, w),
-            self._qpos.copy(), self._qvel.copy(), self._tau.copy(), illegal,
+            q, qd, tau, illegal,
         )  # fmt: skip
 
     def imu(self) -> tuple[np.ndarray, np.ndarray]:

@@ -27,7 +27,7 @@ from pybullet_utils.bullet_client import BulletClient
 
 from zmpbench.checks import boolean, in_range, integer, non_negative, positive
 from zmpbench.errors import ParameterError
-from zmpbench.sim.pybullet_lock import check_locked, locked_urdf
+from zmpbench.sim.joint_lock import check_locked, locked_urdf, upper_body_angles
 from zmpbench.sim.pybullet_pose import matrix_to_quat, pose_matrix  # noqa: F401  (re-exported)
 from zmpbench.sim.pybullet_sole import box_sole_urdf, foot_damping, sensor_readings
 from zmpbench.sim.world import Measurement, World, standing_placement
@@ -59,7 +59,7 @@ class PyBulletWorld(World):
             the robot's velocity limit, torque at most the robot's limit; no velocity target;
             ``position_gain`` and ``velocity_gain`` are then unused).
         locked_joints: joint name -> angle [rad] of joints loaded as fixed joints at that angle
-            (:mod:`.pybullet_lock`; ``servo.lock_upper_body``); they are read at that angle with
+            (:mod:`.joint_lock`; ``servo.lock_upper_body``); they are read at that angle with
             zero velocity and torque, and cannot be given another angle.
     """
 
@@ -232,12 +232,7 @@ class PyBulletWorld(World):
         ``servo.lock_upper_body`` fixes the joints that are not the legs'."""
         from zmpbench.sim.settings import servo_gain
 
-        locked = None
-        if settings.servo.lock_upper_body:
-            pose = dict(robot.standing_pose() if pose is None else pose)
-            legs = set(robot.leg_joint_names("R") + robot.leg_joint_names("L"))
-            locked = {n: float(pose[n]) for n in robot.joint_names if n not in legs}
-
+        locked = upper_body_angles(robot, pose) if settings.servo.lock_upper_body else None
         return cls(
             robot,
             timestep=settings.timing.physics_dt,

@@ -120,10 +120,6 @@ class WalkSettings:
         if not isinstance(self.robot, str) or not self.robot:
             raise ParameterError("robot", self.robot, "a registered robot name")
         _choice("engine", self.engine, ENGINES)
-        if self.servo.lock_upper_body and self.engine != "pybullet":
-            raise ParameterError(
-                "servo.lock_upper_body", True, "False with engine != 'pybullet' (PyBullet only)"
-            )
 
     # -- dotted paths ------------------------------------------------------------------------
     @classmethod

@@ -233,8 +233,9 @@ class ServoSettings:
         position_gain: PyBullet's position gain itself, in (0, 10], overriding the bandwidth
             (None: ``bandwidth * physics_dt``).
         lock_upper_body: load the joints that are not the legs' (arms, head, waist: a walk holds
-            them at their initial angles) as fixed joints at those angles (PyBullet only): fewer
-            motors for the solver, the same model (:mod:`zmpbench.sim.pybullet_lock`).
+            them at their initial angles) as fixed joints at those angles, on either engine:
+            fewer servos for the solver (and on MuJoCo fewer degrees of freedom), the same masses
+            and the same pose (:mod:`zmpbench.sim.joint_lock`).
     """
 
     model: str = "stiff"

@@ -1,8 +1,9 @@
 """Lock joints of a URDF as fixed joints at given angles (``servo.lock_upper_body``).
 
 A walk holds the arms, head and waist at their standing angles for its whole length, yet each is a
-position servo that PyBullet's constraint solver iterates over at every step (25 motors where the
-walk moves 12). :func:`locked_urdf` writes a copy of the robot's URDF in which those joints are
+position servo that the engine's constraint solver iterates over at every step (25 servos where the
+walk moves 12; on MuJoCo also 13 degrees of freedom more in every factorisation). Both engines load
+the same locked copy (PyBullet through ``loadURDF``, MuJoCo through its URDF parser). :func:`locked_urdf` writes a copy of the robot's URDF in which those joints are
 ``fixed`` at their angles: the revolute joint's rotation about its axis becomes the fixed joint's
 origin rotation, the links, masses and inertias are untouched, so the model (total mass, CoM of
 any pose with those angles) is the same. The world then reports the locked joints at their fixed
@@ -58,6 +59,14 @@ def locked_urdf(urdf_path: str | Path, angles: Mapping[str, float]) -> str:
     with os.fdopen(fd, "wb") as fh:
         tree.write(fh)
     return path
+
+
+def upper_body_angles(robot: Any, pose: Mapping[str, float] | None = None) -> dict[str, float]:
+    """The joints ``servo.lock_upper_body`` locks (all but the legs') at their angles in
+    ``pose`` (default the robot's standing pose)."""
+    pose = dict(robot.standing_pose() if pose is None else pose)
+    legs = set(robot.leg_joint_names("R") + robot.leg_joint_names("L"))
+    return {n: float(pose[n]) for n in robot.joint_names if n not in legs}
 
 
 def check_locked(locked: Mapping[str, float] | None, robot: Any) -> dict[str, float]:

@@ -1,4 +1,5 @@
-"""``servo.lock_upper_body``: the joints a walk never moves loaded as fixed joints."""
+"""``servo.lock_upper_body``: the joints a walk never moves loaded as fixed joints, on every
+engine."""
 
 from __future__ import annotations
 
@@ -11,25 +12,33 @@ from zmpbench.errors import ParameterError
 from zmpbench.robots import get_robot
 from zmpbench.sim import paper_plan, simulate_walk
 from zmpbench.sim.engines import make_world
-from zmpbench.sim.pybullet_lock import locked_urdf
+from zmpbench.sim.joint_lock import locked_urdf
+from zmpbench.sim.mujoco_world import MuJoCoWorld
 from zmpbench.sim.pybullet_world import PyBulletWorld
-from zmpbench.sim.settings import WalkSettings
+from zmpbench.sim.settings import ENGINES, WalkSettings
 from zmpbench.sim.walk import PAPER_GENERATOR_DT_S
 
 ROBOT = get_robot("hoap2")
 LEGS = set(ROBOT.leg_joint_names("R") + ROBOT.leg_joint_names("L"))
 UPPER = [n for n in ROBOT.joint_names if n not in LEGS]
+WORLDS = {"pybullet": PyBulletWorld, "mujoco": MuJoCoWorld}
 
 
-def _standing(lock: bool):
-    world = make_world(WalkSettings().replace({"servo.lock_upper_body": lock}), ROBOT)
+def _standing(lock: bool, engine: str):
+    settings = WalkSettings().replace({"servo.lock_upper_body": lock, "engine": engine})
+    world = make_world(settings, ROBOT)
     world.reset_pose(ROBOT.standing_pose())
     return world, world.read()
 
 
-def test_locking_keeps_the_model_and_reports_the_locked_angles() -> None:
-    free, m_free = _standing(False)
-    locked, m_locked = _standing(True)
+def test_every_engine_is_covered() -> None:
+    assert sorted(WORLDS) == sorted(ENGINES)
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_locking_keeps_the_model_and_reports_the_locked_angles(engine: str) -> None:
+    free, m_free = _standing(False, engine)
+    locked, m_locked = _standing(True, engine)
     try:
         pose = ROBOT.standing_pose()
         # the standing pose bends the arms: the fixed joints' rotations are not the identity
@@ -52,8 +61,11 @@ def test_locking_keeps_the_model_and_reports_the_locked_angles() -> None:
         locked.close()
 
 
-def test_a_locked_walk_holds_the_upper_body_at_its_angles() -> None:
-    settings = WalkSettings().replace({"servo.lock_upper_body": True, "timing.max_time": 0.3})
+@pytest.mark.parametrize("engine", ENGINES)
+def test_a_locked_walk_holds_the_upper_body_at_its_angles(engine: str) -> None:
+    settings = WalkSettings().replace(
+        {"servo.lock_upper_body": True, "timing.max_time": 0.3, "engine": engine}
+    )
     res = simulate_walk(
         paper_plan(), "convolution_sum", generator_dt=PAPER_GENERATOR_DT_S, settings=settings
     )
@@ -70,11 +82,6 @@ def test_lock_upper_body_must_be_a_bool(value: object) -> None:
         WalkSettings().replace({"servo.lock_upper_body": value})
 
 
-def test_lock_upper_body_is_pybullet_only() -> None:
-    with pytest.raises(ParameterError, match="servo.lock_upper_body"):
-        WalkSettings().replace({"servo.lock_upper_body": True, "engine": "mujoco"})
-
-
 @pytest.mark.parametrize(
     ("locked", "name"),
     [
@@ -84,13 +91,15 @@ def test_lock_upper_body_is_pybullet_only() -> None:
         ([("neck_pan", 0.0)], "locked_joints"),
     ],
 )
-def test_bad_locked_joints_are_typed_errors(locked: object, name: str) -> None:
+@pytest.mark.parametrize("engine", ENGINES)
+def test_bad_locked_joints_are_typed_errors(locked: object, name: str, engine: str) -> None:
     with pytest.raises(ParameterError, match=name):
-        PyBulletWorld(ROBOT, locked_joints=locked)
+        WORLDS[engine](ROBOT, locked_joints=locked)
 
 
-def test_a_locked_joint_cannot_be_moved() -> None:
-    world = PyBulletWorld(ROBOT, locked_joints={"neck_pan": 0.0})
+@pytest.mark.parametrize("engine", ENGINES)
+def test_a_locked_joint_cannot_be_moved(engine: str) -> None:
+    world = WORLDS[engine](ROBOT, locked_joints={"neck_pan": 0.0})
     try:
         with pytest.raises(ParameterError, match="neck_pan"):
             world.reset_pose({"neck_pan": 0.2})
