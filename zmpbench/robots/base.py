@@ -147,6 +147,20 @@ class Robot(ABC):
         """The six angles that put the sole frame at ``pose`` (4x4, pelvis frame); raises
         :class:`~zmpbench.robots.UnreachableError` (naming the limit) rather than clip."""
 
+    def leg_ik_many(
+        self, side: Side, poses: np.ndarray
+    ) -> tuple[np.ndarray, UnreachableError | None]:
+        """:meth:`leg_ik` of a stack of poses (n, 4, 4): the angles (k, 6) of the leading ``k``
+        poses the leg reaches and the :class:`UnreachableError` of pose ``k`` (None if
+        ``k == n``). This default solves them one by one; a robot may do it at once."""
+        out = []
+        for pose in poses:
+            try:
+                out.append(self.leg_ik(side, pose))
+            except UnreachableError as exc:
+                return np.array(out).reshape(len(out), 6), exc
+        return np.array(out).reshape(len(out), 6), None
+
     def leg_ik_clamped(self, side: Side, pose: np.ndarray) -> tuple[np.ndarray, bool]:
         """:meth:`leg_ik` held within the leg's limits instead of stopping, and whether it was
         (``feedback.ik_limits = "clamp"``); a robot without it cannot walk in that mode."""

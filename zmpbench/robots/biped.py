@@ -21,8 +21,9 @@ import numpy as np
 
 from zmpbench.checks import in_range
 from zmpbench.errors import ParameterError
-from zmpbench.robots.base import FootstepRegion, Robot, Side, SoleGeometry
+from zmpbench.robots.base import FootstepRegion, Robot, Side, SoleGeometry, UnreachableError
 from zmpbench.robots.kinematics import LegKinematics, normalize_side
+from zmpbench.robots.leg_ik_batch import leg_ik_many
 from zmpbench.robots.model import BipedDescription, leg_joint_names
 
 #: Knee angle of the default standing pose [deg]: deep enough that HOAP-2 reaches a 0.1 m step
@@ -117,6 +118,14 @@ class BipedRobot(Robot):
 
     def leg_ik_clamped(self, side: Side, pose: np.ndarray) -> tuple[np.ndarray, bool]:
         return self._kin.leg_ik_clamped(side, pose)
+
+    def leg_ik_many(
+        self, side: Side, poses: np.ndarray
+    ) -> tuple[np.ndarray, UnreachableError | None]:
+        """:meth:`leg_ik` of a stack of poses (n, 4, 4) at once, bit for bit
+        (:func:`~zmpbench.robots.leg_ik_batch.leg_ik_many`): the angles of the leading poses the
+        leg reaches and the error of the first it does not (None if none)."""
+        return leg_ik_many(self._kin, side, poses)
 
     def whole_body_com(
         self, pose: Mapping[str, float], base: np.ndarray | None = None

@@ -321,6 +321,27 @@ class WalkingController(FeetPlanning):
         self.last_clamped = clamped
         return q
 
+    def _solve_all_legs(self, pelvis, rots, feet) -> tuple[np.ndarray, UnreachableError | None]:
+        """:meth:`_solve_legs` at every knot at once (``Robot.leg_ik_many``, bit for bit): the
+        angles (k, 12) of the leading knots both legs reach, and the error of knot k (None if
+        none), the right leg's first at a knot both miss, as the knot-by-knot loop raises."""
+        rts = rots.transpose(0, 2, 1)
+        ahead = np.array([self.sole_ahead, 0.0, 0.0])
+        solved, errors = [], []
+        for foot in ("right", "left"):
+            pos, rot = feet[foot]
+            ee = pos - rot @ ahead
+            target = np.zeros((len(rots), 4, 4))
+            target[:, :3, :3] = rts @ rot
+            target[:, :3, 3] = (rts @ (ee - pelvis)[:, :, None])[:, :, 0]
+            target[:, 3, 3] = 1.0
+            q, exc = self.robot.leg_ik_many(SIDES[foot], target)
+            solved.append(q)
+            errors.append(exc)
+        k = min(len(solved[0]), len(solved[1]))
+        exc = errors[0] if len(solved[0]) == k else errors[1]
+        return np.hstack([solved[0][:k], solved[1][:k]]), exc
+
     def _com_corrections(self) -> np.ndarray:
         """Pelvis offset corrections (n_samples, 3) [m] at the generator samples (com_feedback)."""
         t = self.reference.times
@@ -357,16 +378,22 @@ class WalkingController(FeetPlanning):
         #: Every IK knot's time [s], feet and pelvis rotation over the whole plan (the online IK
         #: of a re-planning walk reads them; the feet and the pelvis turn do not depend on the CoM).
         self.all_knot_times, self.all_knot_feet, self.all_knot_rots = tk, feet, rots
-        q = np.empty((n_knots, 12))
         self.ik_error: IKFailure | None = None
-        for k in range(n_knots):
-            try:
-                q[k] = self._solve_legs(pelvis[k], rots[k], feet, k)
-                self.ik_clamped_knots += self.last_clamped
-            except UnreachableError as exc:
-                self.ik_error = IKFailure(float(tk[k]), exc.side, str(exc))
-                n_knots = k
-                break
+        if self.ik_clamp:
+            q = np.empty((n_knots, 12))
+            for k in range(n_knots):
+                try:
+                    q[k] = self._solve_legs(pelvis[k], rots[k], feet, k)
+                    self.ik_clamped_knots += self.last_clamped
+                except UnreachableError as exc:
+                    self.ik_error = IKFailure(float(tk[k]), exc.side, str(exc))
+                    n_knots = k
+                    break
+        else:
+            q, exc = self._solve_all_legs(pelvis, rots, feet)
+            if exc is not None:
+                n_knots = len(q)
+                self.ik_error = IKFailure(float(tk[n_knots]), exc.side, str(exc))
         self.knot_times = tk[:n_knots]
         self.knot_q = q[:n_knots]
         self.knot_pelvis = pelvis[:n_knots]
