@@ -162,6 +162,7 @@ class MuJoCoWorld(World):
         self._subtree_com, self._xmat = d.subtree_com, d.xmat
         self._eq_col = m.eq_data[:, 0]
         self._mj_step = mujoco.mj_step
+        self._kinematics, self._com_pos = mujoco.mj_kinematics, mujoco.mj_comPos
         self._eq_type = int(mujoco.mjtConstraint.mjCNSTR_EQUALITY)
         col = {n: i for i, n in enumerate(self._moving)}
         self._legs = np.array([col[n] for n in self.leg_joint_names], dtype=int)
@@ -331,8 +332,8 @@ class MuJoCoWorld(World):
                 d.eq_active[over] = 0
                 d.ctrl[over] = self._sat[over] * tau_max
                 self._saturated = True
-        mujoco.mj_kinematics(m, d)
-        mujoco.mj_comPos(m, d)
+        self._kinematics(m, d)
+        self._com_pos(m, d)
         self.steps += n
         if self._viewer is not None:
             self._viewer.sync()
@@ -358,48 +359,80 @@ class MuJoCoWorld(World):
             d.ctrl[done] = 0.0
         self._saturated = bool(sat.any())
 
-    def read(self) -> Measurement:
+    def _pad_contacts(self) -> tuple[list[float], str | None]:
+        """The pads' normal forces (floats, pad order) and the first contact of a link that is
+        not a foot's (None if none), from the contacts of the last step (pads sole)."""
         d = self.data
-        illegal = None
         ncon = d.ncon
-        n_pads = self._n_pads
+        pads = [0.0] * self._n_pads
+        illegal = None
         if ncon:
+            # the pads' forces summed in contact order (what np.bincount adds), in floats:
+            # a dozen contacts cost less in Python than numpy's per-call overhead
             con = d.contact
-            geom = con.geom
-            efc = d.efc_force
-            if self.sole == "pads":
-                # the pads' forces summed in contact order (what np.bincount adds), in floats:
-                # a dozen contacts cost less in Python than numpy's per-call overhead
-                slot, allowed, names = self._slot_list, self._allowed_list, self._names
-                fn = efc[con.efc_address[:ncon]].tolist()
-                pads = [0.0] * n_pads
-                for (g0, g1), f in zip(geom[:ncon].tolist(), fn, strict=True):
-                    g = g0 if g0 > g1 else g1  # the ground's geoms come first (world body)
-                    k = slot[g]
-                    if k >= 0:
-                        pads[k] += f
-                    if illegal is None and not allowed[g]:
-                        illegal = names[g]
-                forces = np.array(pads)
-            else:
-                geom = geom[:ncon]
-                fn = efc[con.efc_address[:ncon]]
-                robot_geom = geom.max(axis=1)  # the ground's geoms come first (world body)
-                forces = np.zeros(n_pads)
-                foot = self._foot[robot_geom]
-                for k in range(2):
-                    sel = foot == k
-                    if sel.any():
-                        b = self._sole_bodies[k]
-                        local = (con.pos[:ncon][sel] - d.xpos[b]) @ d.xmat[b].reshape(3, 3)
-                        forces[4 * k : 4 * k + 4] = split_to_sensors(
-                            local[:, :2], fn[sel], self._sensor_xy[k]
-                        )
-                allowed = self._allowed[robot_geom]
-                if not allowed.all():
-                    illegal = self._names[int(robot_geom[np.argmin(allowed)])]
+            slot, allowed, names = self._slot_list, self._allowed_list, self._names
+            fn = d.efc_force[con.efc_address[:ncon]].tolist()
+            for (g0, g1), f in zip(con.geom[:ncon].tolist(), fn, strict=True):
+                g = g0 if g0 > g1 else g1  # the ground's geoms come first (world body)
+                k = slot[g]
+                if k >= 0:
+                    pads[k] += f
+                if illegal is None and not allowed[g]:
+                    illegal = names[g]
+        return pads, illegal
+
+    def _box_contacts(self) -> tuple[np.ndarray, str | None]:
+        """The four sensor readings of each box sole (the contact forces split onto the sensor
+        positions) and the first contact of a link that is not a foot's (None if none)."""
+        d = self.data
+        ncon = d.ncon
+        forces = np.zeros(self._n_pads)
+        if not ncon:
+            return forces, None
+        con = d.contact
+        geom = con.geom[:ncon]
+        fn = d.efc_force[con.efc_address[:ncon]]
+        robot_geom = geom.max(axis=1)  # the ground's geoms come first (world body)
+        foot = self._foot[robot_geom]
+        for k in range(2):
+            sel = foot == k
+            if sel.any():
+                b = self._sole_bodies[k]
+                local = (con.pos[:ncon][sel] - d.xpos[b]) @ d.xmat[b].reshape(3, 3)
+                forces[4 * k : 4 * k + 4] = split_to_sensors(
+                    local[:, :2], fn[sel], self._sensor_xy[k]
+                )
+        allowed = self._allowed[robot_geom]
+        illegal = None if allowed.all() else self._names[int(robot_geom[np.argmin(allowed)])]
+        return forces, illegal
+
+    def step_record(self, rows: Any, k: int) -> tuple[Any, tuple, str | None]:
+        """:meth:`World.step_record` without a :class:`Measurement`: the same numbers as
+        :meth:`step` then :meth:`read`, written straight into the rows (pads sole; the box sole
+        and the viewer take the generic path)."""
+        if self.sole != "pads" or self._viewer is not None:
+            return super().step_record(rows, k)
+        self.step()
+        pads, illegal = self._pad_contacts()
+        rows.pad_f[k] = pads
+        xpos = self._xpos
+        xpos.take(self._pad_bodies, axis=0, out=rows.pad_p[k])
+        xpos.take(self._sole_bodies, axis=0, out=rows.soles[k])
+        rows.com[k] = self._subtree_com[self.root]
+        if self.locked:
+            rows.qa[k], rows.tau[k] = self._locked_q, 0.0
+            rows.qa[k, self._movable], rows.tau[k, self._movable] = self._qpos, self._tau
         else:
-            forces = np.zeros(n_pads)
+            rows.qa[k], rows.tau[k] = self._qpos, self._tau
+        w, x, y, z = self._qpos_all[3:7].tolist()
+        return self._xipos[self.root].tolist(), (x, y, z, w), illegal
+
+    def read(self) -> Measurement:
+        if self.sole == "pads":
+            pads, illegal = self._pad_contacts()
+            forces = np.array(pads)
+        else:
+            forces, illegal = self._box_contacts()
         w, x, y, z = self._qpos_all[3:7].tolist()
         xpos = self._xpos
         q, qd, tau = self._qpos.copy(), self._qvel.copy(), self._tau.copy()

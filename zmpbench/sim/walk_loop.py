@@ -128,14 +128,18 @@ class WalkLoop:
         stop = self.n if until is None else min(int(until), self.n)
         if stop < self.k:
             raise ParameterError("until", until, f"a step at or after the current one, {self.k}")
+        if not self.online and self.on_step is None:
+            if self.reason is None:
+                self._advance_open(stop)
+            return
         ctrl, world, targets, times = self.ctrl, self.world, self.targets, self.times
         dt, every, gen_every, ik_every = self.dt, self.every, self.gen_every, self.ik_every
-        replan, online, fall = self.replan, self.online, self.settings.fall
+        replan, online = self.replan, self.online
         needs_estimate, stab_estimate = self.needs_estimate, self.stab_estimate
         estimator, delay, rng, pushes = self.estimator, self.delay, self.rng, self.pushes
-        com_target, terrain, on_step = self.com_target, self.terrain, self.on_step
+        com_target, on_step = self.com_target, self.on_step
         stabilizer, observes = self.stabilizer, self.observes
-        meas, ground_z = self.meas, self.ground_z
+        meas = self.meas
         k = self.k
         while k < stop and self.reason is None:
             t_start = k * dt
@@ -188,27 +192,61 @@ class WalkLoop:
             self.soles[k] = meas.sole_positions
             self.qa[k] = meas.joint_angles
             self.tau[k] = meas.joint_torques
-            base_pos = meas.base_position
-            x, y, _, _ = meas.base_orientation
-            up = 1.0 - 2.0 * (x * x + y * y)
-            why = None
-            if terrain is not None and k % 10 == 0:
-                gz = float(terrain.height(base_pos[0], base_pos[1]))
-                ground_z = gz if math.isfinite(gz) else ground_z
-            if base_pos[2] - ground_z < self.z_min:
-                why = (f"pelvis height {base_pos[2] - ground_z:.3f} m above the ground "
-                       f"< {self.z_min:.3f} m")  # fmt: skip
-            elif up < self.cos_tilt:
-                why = (f"pelvis tilt {math.degrees(math.acos(max(-1.0, up))):.1f} deg "
-                       f"> {fall.max_tilt_deg:g} deg")  # fmt: skip
-            elif meas.illegal_contact is not None and fall.foot_contacts_only:
-                why = f"link {meas.illegal_contact} touches the ground"
+            why = self._fall(k, meas.base_position, meas.base_orientation, meas.illegal_contact)
             k += 1
             if why is not None:
                 self.fell, self.t_fall, self.reason, self.k_done = True, float(t_k), why, k
                 break
         self.k = k if self.reason is None else self.k_done
-        self.meas, self.ground_z = meas, ground_z
+        self.meas = meas
+
+    def _advance_open(self, stop: int) -> None:
+        """:meth:`advance` of an open-loop walk without ``on_step``: the same steps, with the
+        world writing each measurement straight into the records
+        (:meth:`~zmpbench.sim.world.World.step_record`), bit for bit (tested)."""
+        world, times, dt, every = self.world, self.times, self.dt, self.every
+        q_t, qd_t, delay, pushes = self.q_t, self.qd_t, self.delay, self.pushes
+        noise, bias, rng, pad_f = self.noise, self.bias, self.rng, self.pad_f
+        sensed = noise > 0.0 or bias is not None
+        k0 = k = self.k
+        while k < stop:
+            if k % every == 0:
+                world.set_leg_targets(*delay(q_t[k], qd_t[k]))
+            if pushes:
+                force = active_push_force(pushes, times[k] - dt)
+                if force is not None:
+                    world.apply_push(tuple(force))
+            base_pos, orientation, illegal = world.step_record(self, k)
+            if sensed:
+                pad_f[k] = sensed_forces(pad_f[k], noise, bias, rng)
+            why = self._fall(k, base_pos, orientation, illegal)
+            k += 1
+            if why is not None:
+                self.fell, self.t_fall, self.reason, self.k_done = True, float(times[k - 1]), why, k
+                break
+        self.k = k if self.reason is None else self.k_done
+        if k > k0:
+            self.meas = world.read()
+
+    def _fall(self, k: int, base_pos: Any, orientation: tuple, illegal: str | None) -> str | None:
+        """Why the walk ends at step ``k`` (the pelvis too low or too tilted, a link other than
+        a foot on the ground), None if it goes on; the ground under the pelvis is looked up on
+        every tenth step."""
+        fall, terrain = self.settings.fall, self.terrain
+        x, y = orientation[0], orientation[1]
+        up = 1.0 - 2.0 * (x * x + y * y)
+        if terrain is not None and k % 10 == 0:
+            gz = float(terrain.height(base_pos[0], base_pos[1]))
+            self.ground_z = gz if math.isfinite(gz) else self.ground_z
+        height = base_pos[2] - self.ground_z
+        if height < self.z_min:
+            return f"pelvis height {height:.3f} m above the ground < {self.z_min:.3f} m"
+        if up < self.cos_tilt:
+            return (f"pelvis tilt {math.degrees(math.acos(max(-1.0, up))):.1f} deg "
+                    f"> {fall.max_tilt_deg:g} deg")  # fmt: skip
+        if illegal is not None and fall.foot_contacts_only:
+            return f"link {illegal} touches the ground"
+        return None
 
     # -- snapshots ----------------------------------------------------------------------------
     def _shared(self) -> dict[int, Any]:

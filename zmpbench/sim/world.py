@@ -138,6 +138,20 @@ class World(ABC):
     def read(self) -> Measurement:
         """The measurement after the last step."""
 
+    def step_record(self, rows: Any, k: int) -> tuple[Any, tuple, str | None]:
+        """One physics step, its measurement written into row ``k`` of the open-loop recorder's
+        arrays (``rows.com``, ``pad_f``, ``pad_p``, ``soles``, ``qa``, ``tau``: CoM, pad forces,
+        pad positions, sole positions, joint angles, joint torques), and what the fall checks
+        read: the pelvis position, its quaternion (x, y, z, w) and the illegal contact.
+
+        This is :meth:`step` then :meth:`read`; an engine may do the same without making a
+        :class:`Measurement` (MuJoCo does: the open-loop walk's hot path), bit for bit."""
+        self.step()
+        m = self.read()
+        rows.com[k], rows.pad_f[k], rows.pad_p[k] = m.com, m.pad_forces, m.pad_positions
+        rows.soles[k], rows.qa[k], rows.tau[k] = m.sole_positions, m.joint_angles, m.joint_torques
+        return m.base_position, m.base_orientation, m.illegal_contact
+
     @abstractmethod
     def imu(self) -> tuple[np.ndarray, np.ndarray]:
         """The pelvis link's orientation (3, 3) and angular velocity (3,) [rad/s], world frame."""
