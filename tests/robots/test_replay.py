@@ -131,7 +131,7 @@ def test_replay_webots_combination_at_5_ms_plays_to_the_end(tmp_path) -> None:  
 def test_replay_webots_combination_on_mujoco_at_1_khz_plays_to_the_end(tmp_path) -> None:  # noqa: ANN001
     """Measured (docs/simulation.md, replay): on MuJoCo at the project's 1 kHz, the Webots
     combination (every contact and servo figure from the Webots files, none tuned) plays the
-    recorded walk to its end: 20 touchdowns alternating from the left foot, 1.93 m, heading
+    recorded walk to its end: 20 touchdowns alternating from the left foot, 1.94 m, heading
     drift about 1 deg (Webots: about 19 steps). The committed ``figures/replay.json`` (and its
     PNG, drawn from it) is what this run gives."""
     from analysis.json_check import differences

@@ -129,10 +129,11 @@ def test_set_joint_targets_drives_the_arms_and_refuses_unknown_joints():
 
 
 def test_torque_and_velocity_limits_hold_on_a_large_step():
-    """A 1.07 rad step of a shoulder: the servo saturates while the arm accelerates, its torque
-    exceeds the robot's limit only on the step that starts the saturation and the one that ends
-    it (the servo's constraint is re-engaged and caught up in one step), the joint never moves
-    faster than the velocity limit (2 %), and it gets there."""
+    """A 1.07 rad step of a shoulder: the velocity-level servo would reach the 5 rad/s limit in
+    one step, far past the torque limit; the acceleration limit (what the torque limit can do in
+    one step with the other joints held) spreads it over a few steps with the torque near, never
+    past, the limit; the joint never moves faster than the velocity limit (2 %), and it gets
+    there."""
     robot = get_robot("hoap2")
     with MuJoCoWorld(robot) as w:
         w.reset_pose(robot.standing_pose())
@@ -145,12 +146,12 @@ def test_torque_and_velocity_limits_hold_on_a_large_step():
             taus.append(abs(m.joint_torques[j]))
             speeds.append(abs(m.joint_velocities[j]))
         assert m.joint_angles[j] == pytest.approx(0.5, abs=2e-3)
-    taus = np.array(taus)
-    saturated = np.flatnonzero(taus >= robot.max_torque - 1e-9)
-    assert saturated.size >= 2
-    assert (taus > robot.max_torque + 1e-9).sum() <= 2
-    assert max(speeds) <= 1.02 * robot.max_velocity
-    assert max(speeds) > 0.9 * robot.max_velocity
+    taus, speeds = np.array(taus), np.array(speeds)
+    assert taus.max() <= robot.max_torque + 1e-9
+    assert taus.max() > 0.75 * robot.max_torque  # the acceleration limit is what bounds it
+    assert np.argmax(speeds > 0.9 * robot.max_velocity) >= 3  # not in one step
+    assert speeds.max() <= 1.02 * robot.max_velocity
+    assert speeds.max() > 0.9 * robot.max_velocity
 
 
 def test_a_hard_push_is_a_fall_on_a_non_foot_link():

@@ -1,4 +1,4 @@
-"""One short walk per terrain with the convolution sum on the PyBullet HOAP-2 (slow).
+"""One short walk per terrain with the convolution sum on the HOAP-2, on every engine (slow).
 
 Each walk is cut short (a short feature close to the start, the walk ending past it) to stay
 near 10-20 s of wall time. Every paper terrain must be walked without a fall or an IK stop, with
@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from analysis.terrain_walks import terrain_summary, terrain_walk
+from zmpbench.sim.settings import ENGINES
 from zmpbench.terrain import get_terrain
 
 pytestmark = pytest.mark.slow
@@ -27,12 +28,13 @@ WALKABLE = [
 ]
 
 
+@pytest.mark.parametrize("engine", ENGINES)
 @pytest.mark.parametrize(("name", "params", "n"), WALKABLE, ids=[w[0] for w in WALKABLE])
-def test_short_walk_completes(name, params, n):
+def test_short_walk_completes(name, params, n, engine):
     """The walk completes, the pelvis stays up, the ZMP stays in the sole with the swing foot
     unloaded, and the CoM climbs or descends with the terrain (within 15 mm at the end)."""
     t = get_terrain(name, **params)
-    res = terrain_walk(t, "convolution_sum", n_steps=n)
+    res = terrain_walk(t, "convolution_sum", n_steps=n, engine=engine)
     s = terrain_summary(res)
     assert res.completed and not res.fell, s["fall_reason"]
     assert s["meas_zmp_inside_share_ss_contact"] == 1.0

@@ -56,8 +56,10 @@ STIFF_SOLIMP = (0.95, 0.99, 0.001, 0.5, 2.0)
 #: The servos' constraint impedance: the share of each joint-servo constraint MuJoCo resolves
 #: as prescribed (the rest, 1 %, lets the unconstrained acceleration through).
 SERVO_IMPEDANCE = 0.99
-#: The servo's velocity-loop pole in 1/physics step: ``beta = SERVO_VELOCITY_POLE / timestep``.
-SERVO_VELOCITY_POLE = 0.5
+#: Iterations of MuJoCo's no-slip solver after the main one: it removes the creep that the soft
+#: friction constraint allows under a tangential load (the stance foot slid down the 15° slope
+#: until the robot fell at 19.5 s of 23.1; with 10 the walk completes).
+NOSLIP_ITERATIONS = 10
 #: Collision classes: robot geoms collide with the ground only.
 ROBOT_CONTYPE, ROBOT_CONAFFINITY = 1, 0
 GROUND_CONTYPE, GROUND_CONAFFINITY = 0, 1
@@ -76,14 +78,15 @@ def soft_solref(stiffness: float, damping: float, inv_mass: float, d: float) -> 
     return -stiffness * scale, -damping * scale
 
 
-def servo_solref(bandwidth: float, timestep: float) -> tuple[tuple[float, float], float]:
-    """``(solref, velocity_pole)`` of a joint servo of position bandwidth ``bandwidth`` [1/s]:
-    MuJoCo's direct ``solref = (-K, -B)`` with ``K = beta lambda`` and ``B = beta + lambda``,
-    whose constraint gives ``a = -(beta + lambda) v - beta lambda r`` (``r`` the angle error):
-    the velocity loop's pole ``beta = SERVO_VELOCITY_POLE / timestep`` times the position loop's
-    ``lambda``."""
-    beta = SERVO_VELOCITY_POLE / timestep
-    return (-beta * bandwidth, -(beta + bandwidth)), beta
+def servo_solref(bandwidth: float, timestep: float) -> tuple[float, float]:
+    """MuJoCo's direct ``solref = (-K, -B)`` of a joint servo of bandwidth ``bandwidth``
+    ``lambda`` [1/s] at ``timestep`` ``h``: ``K = lambda / h`` and ``B = 1 / h``. The constraint's
+    reference acceleration ``a = -v / h - lambda r / h`` (``r`` the angle error) makes the next
+    velocity ``v + h a = -lambda r``: PyBullet's velocity-level position servo (its motor with
+    position gain ``lambda h`` and velocity gain 1 drives the next velocity to ``lambda`` times
+    the error), and Webots' motor model (``velocity = P error``) with ``lambda = P``; stable for
+    ``lambda h < 2``, without overshoot for ``lambda h <= 1``."""
+    return -bandwidth / timestep, -1.0 / timestep
 
 
 def build_model(
@@ -140,6 +143,7 @@ def _spec(
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
     spec.option.iterations = int(iterations)
+    spec.option.noslip_iterations = NOSLIP_ITERATIONS
     root = spec.body(_root_link(robot))
     root.add_freejoint()
     stiff = stiff_solref(timestep)
@@ -147,7 +151,7 @@ def _spec(
         g.contype, g.conaffinity = ROBOT_CONTYPE, ROBOT_CONAFFINITY
         g.friction = [friction, 0.0, 0.0]
         g.solref, g.solimp = list(stiff), list(STIFF_SOLIMP)
-    solref, _ = servo_solref(bandwidth, timestep)
+    solref = servo_solref(bandwidth, timestep)
     tau = float(robot.max_torque)
     for name in (n for n in robot.joint_names if n not in locked):
         servo = spec.add_equality()  # the servo, solved with the contacts

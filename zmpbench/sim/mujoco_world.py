@@ -5,10 +5,11 @@ Fixed step ``timestep``, ``implicitfast`` integration, elliptic friction cones, 
 solver; single-threaded and deterministic (same calls, identical arrays).
 
 **Servos.** Every joint's servo is a joint-equality constraint solved with the contacts
-(:func:`~zmpbench.sim.mujoco_model.servo_solref`): ``a = -(beta + lambda) v - beta lambda r`` with
-``lambda`` the bandwidth (``servo.model = "stiff"``: ``servo.bandwidth``; ``"webots"``: Webots'
-P = 10 1/s) and ``beta = 0.5 / timestep``. The stiff servo's target leads by its lag times the
-target velocity (velocity feed-forward), Webots' does not; the target stays within
+(:func:`~zmpbench.sim.mujoco_model.servo_solref`) whose reference acceleration drives the next
+velocity to ``lambda`` times the angle error, PyBullet's velocity-level law, with ``lambda`` the
+bandwidth (``servo.model = "stiff"``: ``servo.bandwidth``; ``"webots"``: Webots' P = 10 1/s). The
+stiff servo's target leads by its lag ``1 / lambda`` times the target velocity (velocity
+feed-forward), Webots' does not; the target stays within
 ``max_velocity / lambda`` of the angle (the velocity limit); a servo whose torque exceeds the
 torque limit gives way to its motor at the limit until the joint reaches the commanded velocity.
 MuJoCo's velocity actuators were tried first and rang or chattered against the contacts
@@ -40,7 +41,6 @@ from zmpbench.sim.mujoco_model import (
     build_model,
     joint_dof_address,
     joint_qpos_address,
-    servo_solref,
 )
 from zmpbench.sim.sole_sensors import split_to_sensors
 from zmpbench.sim.world import Measurement, World, standing_placement
@@ -141,14 +141,18 @@ class MuJoCoWorld(World):
         for kind in (m.actuator, m.equality):
             if [kind(n).id for n in self._moving] != list(range(nj)):
                 raise RuntimeError("servos are not in joint order")
-        _, beta = servo_solref(self._lam, self.timestep)
-        # the stiff servo feeds the target velocity forward: its lag (beta + lam)/(beta lam)
-        self._lead = (beta + self._lam) / (beta * self._lam) if servo_model == "stiff" else 0.0
+        # the stiff servo feeds the target velocity forward: its lag 1 / lam (PyBullet's motor
+        # with the target velocity and velocity gain 1; Webots' has no feed-forward)
+        self._lead = 1.0 / self._lam if servo_model == "stiff" else 0.0
         self._sat = np.zeros(nj)  # +-1 while a servo saturates (its motor gives +-max torque)
         self._saturated = False
         self._tau = np.zeros(nj)
         self._nj = nj
         self._target, self._err = np.zeros(nj), np.zeros(nj)
+        self._lo, self._hi = np.zeros(nj), np.zeros(nj)
+        # the most one step can change a joint's velocity at the torque limit [rad/s], from the
+        # joint's inertia with the other joints held, at the standing pose (set by reset_pose)
+        self._dv_max = np.full(nj, np.inf)
         # views of the state (the joints follow the free joint, in joint order)
         if not (np.array_equal(self._qadr, 7 + np.arange(nj))
                 and np.array_equal(self._dadr, 6 + np.arange(nj))):  # fmt: skip
@@ -270,6 +274,9 @@ class MuJoCoWorld(World):
         d.eq_active[:] = 1
         m.eq_data[:, 0] = qv
         mujoco.mj_forward(m, d)
+        full = np.zeros((m.nv, m.nv))
+        mujoco.mj_fullM(m, d, full)  # each joint's inertia with the others held: M's diagonal
+        self._dv_max[:] = self.max_torque * self.timestep / full[self._dadr, self._dadr]
         self.steps = 0
         return base
 
@@ -298,21 +305,30 @@ class MuJoCoWorld(World):
         the commanded velocity."""
         m, d = self.model, self.data
         q, target, err, eq_col = self._qpos, self._target, self._err, self._eq_col
-        reach, tau_max, nj, step = (
-            self.max_velocity / self._lam,
-            self.max_torque,
-            self._nj,
-            self._mj_step,
-        )
+        tau_max, nj, step, vmax = self.max_torque, self._nj, self._mj_step, self.max_velocity
         np.multiply(self._qd_target, self._lead, out=target)
         target += self._q_target
-        lo, hi = -reach, reach
-        maximum, minimum = np.maximum, np.minimum
+        lo, hi, dv, qd, inv_lam = self._lo, self._hi, self._dv_max, self._qvel, 1.0 / self._lam
+        maximum, minimum, multiply, subtract, add = (
+            np.maximum,
+            np.minimum,
+            np.multiply,
+            np.subtract,
+            np.add,
+        )
         for _ in range(n):
-            np.subtract(target, q, out=err)
+            # the next velocity lam * err: within the velocity limit, and within what the torque
+            # limit can change in one step (the velocity-level servo's acceleration limit)
+            subtract(qd, dv, out=lo)
+            maximum(lo, -vmax, out=lo)
+            multiply(lo, inv_lam, out=lo)
+            add(qd, dv, out=hi)
+            minimum(hi, vmax, out=hi)
+            multiply(hi, inv_lam, out=hi)
+            subtract(target, q, out=err)
             maximum(err, lo, out=err)  # np.clip(err, lo, hi), without its Python wrapper
             minimum(err, hi, out=err)
-            np.add(q, err, out=eq_col)
+            add(q, err, out=eq_col)
             if self._saturated:
                 self._release()
             if self._push is not None:
