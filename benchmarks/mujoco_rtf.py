@@ -31,6 +31,11 @@ from pathlib import Path
 ROWS: tuple[tuple[str, dict], ...] = (
     ("1 ms (default)", {}),
     ("1 ms, upper body locked", {"servo.lock_upper_body": True}),
+    ("1 ms, no-slip solver off", {"contact.noslip_iterations": 0}),
+    (
+        "1 ms, upper body locked, no-slip off",
+        {"servo.lock_upper_body": True, "contact.noslip_iterations": 0},
+    ),
     ("1.25 ms", {"timing.physics_dt": 0.00125}),
     ("1.25 ms, upper body locked", {"timing.physics_dt": 0.00125, "servo.lock_upper_body": True}),
 )

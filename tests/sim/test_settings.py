@@ -60,7 +60,8 @@ def test_dict_round_trip_and_flat_equals_dotted():
         ("disturbances.payload_kg", -0.1), ("disturbances.payload_kg", 10.5),
         ("disturbances.payload_offset_m", (0.6, 0.0, 0.0)), ("disturbances.payload_offset_m", (0.0, 0.0)),
         ("disturbances.payload_offset_m", "x"), ("disturbances.payload_link", ""),
-        ("disturbances.payload_link", 3),
+        ("disturbances.payload_link", 3), ("contact.noslip_iterations", 0),
+        ("contact.noslip_iterations", 2.5),
     ],
 )  # fmt: skip
 def test_a_bad_value_names_its_setting_and_value(path, value):
@@ -99,3 +100,20 @@ def test_webots_contact_is_odes_soft_constraint_as_spring_and_damper():
     assert (k, c) == pytest.approx((20_000.0, 500.0))
     both = WalkSettings().replace({"contact.stiffness": k, "contact.damping": c})
     assert (both.contact.stiffness, both.contact.damping) == (k, c)
+
+
+@pytest.mark.parametrize("value", [-1, 1001, 2.5, "ten", None])
+def test_bad_noslip_iterations_on_mujoco_name_the_setting(value):
+    with pytest.raises(ParameterError) as err:
+        WalkSettings().replace({"engine": "mujoco", "contact.noslip_iterations": value})
+    assert err.value.name == "contact.noslip_iterations"
+
+
+def test_noslip_iterations_reach_mujocos_model():
+    from zmpbench.robots import get_robot
+    from zmpbench.sim.engines import make_world
+
+    for n in (0, 3):
+        s = WalkSettings().replace({"engine": "mujoco", "contact.noslip_iterations": n})
+        with make_world(s, get_robot()) as w:
+            assert w.model.opt.noslip_iterations == n

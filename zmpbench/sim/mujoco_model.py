@@ -56,10 +56,6 @@ STIFF_SOLIMP = (0.95, 0.99, 0.001, 0.5, 2.0)
 #: The servos' constraint impedance: the share of each joint-servo constraint MuJoCo resolves
 #: as prescribed (the rest, 1 %, lets the unconstrained acceleration through).
 SERVO_IMPEDANCE = 0.99
-#: Iterations of MuJoCo's no-slip solver after the main one: it removes the creep that the soft
-#: friction constraint allows under a tangential load (the stance foot slid down the 15° slope
-#: until the robot fell at 19.5 s of 23.1; with 10 the walk completes).
-NOSLIP_ITERATIONS = 10
 #: Collision classes: robot geoms collide with the ground only.
 ROBOT_CONTYPE, ROBOT_CONAFFINITY = 1, 0
 GROUND_CONTYPE, GROUND_CONAFFINITY = 0, 1
@@ -101,11 +97,17 @@ def build_model(
     iterations: int,
     terrain: Any = None,
     locked: Mapping[str, float] | None = None,
+    noslip_iterations: int = 0,
 ) -> mujoco.MjModel:
     """The compiled model (module docstring). Geoms are named: ``ground``/``block<i>`` for the
     terrain, ``<link>_pad`` for the pads, ``<sole link>_box`` for the box soles. ``locked``:
-    joint name -> angle [rad] of the joints fixed at that angle (servos on the others only)."""
-    spec = _spec(robot, timestep, bandwidth, sole, friction, iterations, terrain, locked or {})
+    joint name -> angle [rad] of the joints fixed at that angle (servos on the others only).
+    ``noslip_iterations``: MuJoCo's no-slip solver after the main one (0: none), which removes the
+    creep the soft friction constraint allows under a tangential load."""
+    spec = _spec(
+        robot, timestep, bandwidth, sole, friction, iterations, terrain, locked or {},
+        noslip_iterations,
+    )  # fmt: skip
     contact_geoms = _sole_geoms(spec, robot, sole)
     if stiffness is None:
         return spec.compile()
@@ -127,6 +129,7 @@ def _spec(
     iterations: int,
     terrain: Any,
     locked: Mapping[str, float],
+    noslip_iterations: int = 0,
 ) -> Any:
     if locked:
         path = locked_urdf(robot.urdf_path, locked)
@@ -143,7 +146,7 @@ def _spec(
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
     spec.option.iterations = int(iterations)
-    spec.option.noslip_iterations = NOSLIP_ITERATIONS
+    spec.option.noslip_iterations = int(noslip_iterations)
     root = spec.body(_root_link(robot))
     root.add_freejoint()
     stiff = stiff_solref(timestep)

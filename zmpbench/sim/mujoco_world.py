@@ -69,6 +69,7 @@ class MuJoCoWorld(World):
             None (both) for the stiff default (:mod:`zmpbench.sim.mujoco_model`).
         lateral_friction: Coulomb friction of the ground and the soles.
         solver_iterations: the Newton solver's most iterations.
+        noslip_iterations: MuJoCo's no-slip solver iterations after it (0: none).
         terrain: a :class:`zmpbench.terrain.Terrain` instead of the plane at z = 0.
         gui: open MuJoCo's passive viewer (needs a display); the numbers are the same.
         locked_joints: joint name -> angle [rad] of joints loaded as fixed joints at that angle
@@ -87,6 +88,7 @@ class MuJoCoWorld(World):
         damping: float | None = None,
         lateral_friction: float = 1.0,
         solver_iterations: int = 100,
+        noslip_iterations: int = 10,
         terrain: Any = None,
         gui: bool = False,
         locked_joints: Mapping[str, float] | None = None,
@@ -116,10 +118,12 @@ class MuJoCoWorld(World):
         friction = in_range("lateral_friction", lateral_friction, 0.0, 10.0, low_open=True,
                             error=ParameterError)  # fmt: skip
         iterations = integer("solver_iterations", solver_iterations, 1, 10000, ParameterError)
+        noslip = integer("noslip_iterations", noslip_iterations, 0, 1000, ParameterError)
         self._lam = self.bandwidth if servo_model == "stiff" else WEBOTS_SERVO_P
         self.model = m = build_model(
             robot, timestep=self.timestep, bandwidth=self._lam, sole=sole, stiffness=stiffness, damping=damping,
             friction=friction, iterations=iterations, terrain=terrain, locked=self.locked,
+            noslip_iterations=noslip,
         )  # fmt: skip
         self.data = mujoco.MjData(m)
         self.terrain = terrain
@@ -235,7 +239,8 @@ class MuJoCoWorld(World):
             robot, timestep=dt, servo_model=sv.model,
             bandwidth=servo_gain(settings) / (dt * sv.velocity_gain), sole=ct.sole,
             stiffness=ct.stiffness, damping=ct.damping, lateral_friction=ct.lateral_friction,
-            solver_iterations=ct.solver_iterations, terrain=terrain, gui=gui,
+            solver_iterations=ct.solver_iterations, noslip_iterations=ct.noslip_iterations,
+            terrain=terrain, gui=gui,
             locked_joints=upper_body_angles(robot, pose) if sv.lock_upper_body else None,
         )  # fmt: skip
 

@@ -40,6 +40,7 @@ from typing import Any
 from zmpbench.errors import ParameterError
 from zmpbench.sim.settings_disturbances import DisturbanceSettings, Push  # noqa: F401
 from zmpbench.sim.settings_parts import (  # noqa: F401  (re-exported)
+    DEFAULT_NOSLIP_ITERATIONS,
     DEFAULT_SERVO_BANDWIDTH,
     ENGINES,
     ESTIMATORS,
@@ -120,6 +121,11 @@ class WalkSettings:
         if not isinstance(self.robot, str) or not self.robot:
             raise ParameterError("robot", self.robot, "a registered robot name")
         _choice("engine", self.engine, ENGINES)
+        if self.engine != "mujoco" and self.contact.noslip_iterations != DEFAULT_NOSLIP_ITERATIONS:
+            raise ParameterError(
+                "contact.noslip_iterations", self.contact.noslip_iterations,
+                f"{DEFAULT_NOSLIP_ITERATIONS} (the default) with engine != 'mujoco' (MuJoCo only)",
+            )  # fmt: skip
 
     # -- dotted paths ------------------------------------------------------------------------
     @classmethod

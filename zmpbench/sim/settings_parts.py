@@ -26,6 +26,8 @@ SOLES = ("pads", "box")
 #: Servo models (``servo.model``): the stiff position servo, or Webots' motor (velocity-controlled
 #: position servo, P = 10 1/s, 5 rad/s, 9 N m).
 SERVO_MODELS = ("stiff", "webots")
+#: MuJoCo's no-slip iterations by default (``contact.noslip_iterations``).
+DEFAULT_NOSLIP_ITERATIONS = 10
 #: Default servo bandwidth [1/s]: PyBullet position gain = bandwidth * physics_dt.
 DEFAULT_SERVO_BANDWIDTH = 500.0
 #: Webots' HOAP-2 contact as a spring and damper per contact joint: ODE's soft constraint at step
@@ -275,6 +277,11 @@ class ContactSettings:
             neither.
         lateral_friction: Coulomb friction of the ground and the pads, in (0, 10].
         solver_iterations: the engine's constraint-solver iterations, in [1, 10000].
+        noslip_iterations: MuJoCo's no-slip solver iterations after the main solve, in
+            [0, 1000] (MuJoCo only: PyBullet has none, and another value than the default is an
+            error there). The default 10 holds the stance foot on a 15° slope, where the soft
+            friction constraint alone lets it creep until the robot falls; 0 saves about 10 us
+            per step (``docs/simulation.md``).
     """
 
     sole: str = "pads"
@@ -282,6 +289,7 @@ class ContactSettings:
     damping: float | None = None
     lateral_friction: float = 1.0
     solver_iterations: int = 100
+    noslip_iterations: int = DEFAULT_NOSLIP_ITERATIONS
 
     def __post_init__(self) -> None:
         _choice("contact.sole", self.sole, SOLES)
@@ -302,6 +310,7 @@ class ContactSettings:
             in_range("contact.lateral_friction", self.lateral_friction, 0.0, 10.0, low_open=True),
         )  # fmt: skip
         integer("contact.solver_iterations", self.solver_iterations, 1, 10000, ParameterError)
+        integer("contact.noslip_iterations", self.noslip_iterations, 0, 1000, ParameterError)
 
 
 @dataclass(frozen=True)
