@@ -62,6 +62,34 @@ def decompose_zxy(r: np.ndarray) -> tuple[float, float, float]:
     return a, b, c
 
 
+def fk_entries(trig: tuple, hip_y: float, thigh: float, shank: float, ankle: float) -> tuple:
+    """The top three rows (3 x 4 entries) of the sole pose of :meth:`LegKinematics.leg_fk`'s
+    chain from the cosines and sines ``(c1, s1, c2, s2, c3, s3, ck, sk, ca, sa, c6, s6)`` of the
+    hip yaw, hip roll, hip pitch, hip pitch + knee, that + ankle pitch, and ankle roll: floats
+    (the IK's final FK guard) or arrays of them (the batch IK's), the same operations in the same
+    order either way."""
+    c1, s1, c2, s2, c3, s3, ck, sk, ca, sa, c6, s6 = trig
+    # Rz Rx = [[c1, -s1 c2, s1 s2], [s1, c1 c2, -c1 s2], [0, s2, c2]]; a pitch b about y
+    # maps z to (sin b, 0, cos b) and x to (cos b, 0, -sin b) in the Rz Rx frame
+    zx = ((c1, -s1 * c2, s1 * s2), (s1, c1 * c2, -c1 * s2), (0.0, s2, c2))
+
+    def along(cb, sb, x, y, z) -> tuple:  # Rz Rx Ry(b) (x, y, z)
+        u, w = cb * x + sb * z, -sb * x + cb * z
+        return tuple(r[0] * u + r[1] * y + r[2] * w for r in zx)
+
+    down_t, down_s = along(c3, s3, 0.0, 0.0, -thigh), along(ck, sk, 0.0, 0.0, -shank)
+    fx = along(ca, sa, 1.0, 0.0, 0.0)
+    fy = along(ca, sa, 0.0, c6, s6)
+    fz = along(ca, sa, 0.0, -s6, c6)
+    p = (
+        down_t[0] + down_s[0] - ankle * fz[0],
+        hip_y + down_t[1] + down_s[1] - ankle * fz[1],
+        down_t[2] + down_s[2] - ankle * fz[2],
+    )
+    return ((fx[0], fy[0], fz[0], p[0]), (fx[1], fy[1], fz[1], p[1]),
+            (fx[2], fy[2], fz[2], p[2]))  # fmt: skip
+
+
 def leg_joint_names_for(side: str) -> tuple[str, ...]:
     """Model joint names of one leg, hip yaw first."""
     p = "rleg" if normalize_side(side) == "R" else "lleg"
@@ -266,27 +294,8 @@ class LegKinematics:
         ck, sk = math.cos(q[2] + q[3]), math.sin(q[2] + q[3])
         ca, sa = math.cos(q[2] + q[3] + q[4]), math.sin(q[2] + q[3] + q[4])
         c6, s6 = math.cos(q[5]), math.sin(q[5])
-        # Rz Rx = [[c1, -s1 c2, s1 s2], [s1, c1 c2, -c1 s2], [0, s2, c2]]; a pitch b about y
-        # maps z to (sin b, 0, cos b) and x to (cos b, 0, -sin b) in the Rz Rx frame
-        zx = ((c1, -s1 * c2, s1 * s2), (s1, c1 * c2, -c1 * s2), (0.0, s2, c2))
-
-        def along(cb: float, sb: float, x: float, y: float, z: float) -> tuple:
-            # Rz Rx Ry(b) (x, y, z)
-            u, w = cb * x + sb * z, -sb * x + cb * z
-            return tuple(r[0] * u + r[1] * y + r[2] * w for r in zx)
-
-        th, sh, ah = self._thigh, self._shank, self._ankle_to_sole
-        down_t, down_s = along(c3, s3, 0.0, 0.0, -th), along(ck, sk, 0.0, 0.0, -sh)
-        fx = along(ca, sa, 1.0, 0.0, 0.0)
-        fy = along(ca, sa, 0.0, c6, s6)
-        fz = along(ca, sa, 0.0, -s6, c6)
-        p = (
-            down_t[0] + down_s[0] - ah * fz[0],
-            hip_y + down_t[1] + down_s[1] - ah * fz[1],
-            down_t[2] + down_s[2] - ah * fz[2],
-        )
-        got = ((fx[0], fy[0], fz[0], p[0]), (fx[1], fy[1], fz[1], p[1]),
-               (fx[2], fy[2], fz[2], p[2]))  # fmt: skip
+        trig = (c1, s1, c2, s2, c3, s3, ck, sk, ca, sa, c6, s6)
+        got = fk_entries(trig, hip_y, self._thigh, self._shank, self._ankle_to_sole)
         want = t[:3].tolist()
         tol = 1e-9
         for i in range(3):

@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from zmpbench.robots.base import UnreachableError
+from zmpbench.robots.kinematics import LIMIT_TOL_RAD, REACH_TOL, fk_entries, normalize_side
 from zmpbench.robots.model import LEG_JOINT_SUFFIXES
 
 
@@ -32,8 +33,6 @@ def leg_ik_many(
     reaches, and the :class:`UnreachableError` of pose ``k`` (None when ``k == n``), as
     ``kin.leg_ik`` gives them one by one. A pose that is not a rotation is a ``ValueError``
     (raised by the scalar IK, as a loop would)."""
-    from zmpbench.robots.kinematics import LIMIT_TOL_RAD, REACH_TOL, normalize_side
-
     s = normalize_side(side)
     t = np.asarray(poses, dtype=float)
     if t.ndim != 3 or t.shape[1:] != (4, 4):
@@ -132,23 +131,8 @@ def _fk_matches(kin: Any, hip_y: float, q: np.ndarray, t: np.ndarray) -> np.ndar
     ck, sk = _map(cos, knee), _map(sin, knee)
     ca, sa = _map(cos, ankle), _map(sin, ankle)
     c6, s6 = _map(cos, q[:, 5]), _map(sin, q[:, 5])
-    zx = ((c1, -s1 * c2, s1 * s2), (s1, c1 * c2, -c1 * s2), (0.0, s2, c2))
-
-    def along(cb, sb, x, y, z):
-        u, w = cb * x + sb * z, -sb * x + cb * z
-        return tuple(r[0] * u + r[1] * y + r[2] * w for r in zx)
-
-    th, sh, ah = kin._thigh, kin._shank, kin._ankle_to_sole
-    down_t, down_s = along(c3, s3, 0.0, 0.0, -th), along(ck, sk, 0.0, 0.0, -sh)
-    fx = along(ca, sa, 1.0, 0.0, 0.0)
-    fy = along(ca, sa, 0.0, c6, s6)
-    fz = along(ca, sa, 0.0, -s6, c6)
-    p = (
-        down_t[0] + down_s[0] - ah * fz[0],
-        hip_y + down_t[1] + down_s[1] - ah * fz[1],
-        down_t[2] + down_s[2] - ah * fz[2],
-    )
-    got = ((fx[0], fy[0], fz[0], p[0]), (fx[1], fy[1], fz[1], p[1]), (fx[2], fy[2], fz[2], p[2]))
+    trig = (c1, s1, c2, s2, c3, s3, ck, sk, ca, sa, c6, s6)
+    got = fk_entries(trig, hip_y, kin._thigh, kin._shank, kin._ankle_to_sole)
     ok = np.ones(q.shape[0], dtype=bool)
     for i in range(3):
         for j in range(4):
