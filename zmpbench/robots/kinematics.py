@@ -62,6 +62,19 @@ def decompose_zxy(r: np.ndarray) -> tuple[float, float, float]:
     return a, b, c
 
 
+def hip_from_ankle(rows: tuple, p: tuple, h: float, hip_y: float) -> tuple:
+    """The hip seen from the ankle, in the foot's axes: ``R^T (hip - (p + R [0, 0, h]))`` for
+    the sole pose's rotation rows ``rows`` and position ``p`` (floats, or arrays of them), the
+    hip at ``(0, hip_y, 0)`` and the ankle ``h`` above the sole."""
+    (a00, a01, a02), (a10, a11, a12), (a20, a21, a22) = rows
+    px, py, pz = p
+    d0 = 0.0 - (px + a02 * h)
+    d1 = hip_y - (py + a12 * h)
+    d2 = 0.0 - (pz + a22 * h)
+    return (a00 * d0 + a10 * d1 + a20 * d2, a01 * d0 + a11 * d1 + a21 * d2,
+            a02 * d0 + a12 * d1 + a22 * d2)  # fmt: skip
+
+
 def fk_entries(trig: tuple, hip_y: float, thigh: float, shank: float, ankle: float) -> tuple:
     """The top three rows (3 x 4 entries) of the sole pose of :meth:`LegKinematics.leg_fk`'s
     chain from the cosines and sines ``(c1, s1, c2, s2, c3, s3, ck, sk, ca, sa, c6, s6)`` of the
@@ -210,13 +223,8 @@ class LegKinematics:
             raise ValueError("pose rotation is not a proper rotation matrix")
         h = self._ankle_to_sole
         hip_y = -self._hip_y if s == "R" else self._hip_y
-        # hip seen from the ankle, in foot axes: R^T (hip - (p + R [0, 0, h]))
-        d0 = 0.0 - (px + a02 * h)
-        d1 = hip_y - (py + a12 * h)
-        d2 = 0.0 - (pz + a22 * h)
-        r0 = a00 * d0 + a10 * d1 + a20 * d2
-        r1 = a01 * d0 + a11 * d1 + a21 * d2
-        r2 = a02 * d0 + a12 * d1 + a22 * d2
+        rows = ((a00, a01, a02), (a10, a11, a12), (a20, a21, a22))
+        r0, r1, r2 = hip_from_ankle(rows, (px, py, pz), h, hip_y)
         c = math.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
         q4, clamped = self._knee(s, t, c, clamp)
         if clamp and c > (self._thigh + self._shank) * (1.0 + REACH_TOL):

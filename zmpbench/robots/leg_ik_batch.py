@@ -22,7 +22,13 @@ from typing import Any
 import numpy as np
 
 from zmpbench.robots.base import UnreachableError
-from zmpbench.robots.kinematics import LIMIT_TOL_RAD, REACH_TOL, fk_entries, normalize_side
+from zmpbench.robots.kinematics import (
+    LIMIT_TOL_RAD,
+    REACH_TOL,
+    fk_entries,
+    hip_from_ankle,
+    normalize_side,
+)
 from zmpbench.robots.model import LEG_JOINT_SUFFIXES
 
 
@@ -56,12 +62,8 @@ def leg_ik_many(
     ok &= ~(det < 0)
     h = kin._ankle_to_sole
     hip_y = -kin._hip_y if s == "R" else kin._hip_y
-    d0 = 0.0 - (px + a02 * h)
-    d1 = hip_y - (py + a12 * h)
-    d2 = 0.0 - (pz + a22 * h)
-    r0 = a00 * d0 + a10 * d1 + a20 * d2
-    r1 = a01 * d0 + a11 * d1 + a21 * d2
-    r2 = a02 * d0 + a12 * d1 + a22 * d2
+    rows = ((a00, a01, a02), (a10, a11, a12), (a20, a21, a22))
+    r0, r1, r2 = hip_from_ankle(rows, (px, py, pz), h, hip_y)
     c = np.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
     a_len, b_len = kin._thigh, kin._shank
     lim = kin._limits_rad[s]
