@@ -18,11 +18,8 @@ MuJoCo's velocity actuators were tried first and rang or chattered against the c
 **Measurement.** After each step the model's positions are brought up to date
 (``mj_kinematics``, ``mj_comPos``), so the CoM, pelvis and sole frames are those of the new state
 (as PyBullet's link states); the contacts and their forces are those the step was computed with
-(as PyBullet's contact points). The whole-body CoM is MuJoCo's ``subtree_com`` of the root; the
-normal force of each contact is its elliptic-cone normal row (= ``mj_contactForce``'s first
-component). Pads: each pad's reading is the normal force of its sphere, its position the pad link's
-origin. Box sole: the contact points and forces under each box are split onto the four sensor
-positions by :func:`zmpbench.sim.sole_sensors.split_to_sensors`.
+(as PyBullet's contact points). The whole-body CoM is MuJoCo's ``subtree_com`` of the root. The
+readings themselves: :mod:`zmpbench.sim.mujoco_sensing`.
 """
 
 from __future__ import annotations
@@ -42,8 +39,8 @@ from zmpbench.sim.mujoco_model import (
     joint_dof_address,
     joint_qpos_address,
 )
-from zmpbench.sim.sole_sensors import split_to_sensors
-from zmpbench.sim.world import Measurement, World, standing_placement
+from zmpbench.sim.mujoco_sensing import MuJoCoSensing
+from zmpbench.sim.world import World, standing_placement
 
 SIDES = ("L", "R")  # the order of pads and soles in a Measurement: left foot, then right
 #: Webots' motor model (``servo.model = "webots"``): P [1/s] of its position control.
@@ -56,7 +53,7 @@ SERVO_MODELS = ("stiff", "webots")
 _SERVO_STATE = ("_q_target", "_qd_target", "_push", "_sat", "_saturated", "_tau", "steps")
 
 
-class MuJoCoWorld(World):
+class MuJoCoWorld(MuJoCoSensing, World):
     """MuJoCo, one robot, a plane or a terrain.
 
     Args:
@@ -379,100 +376,6 @@ class MuJoCoWorld(World):
             d.eq_active[done] = 1
             d.ctrl[done] = 0.0
         self._saturated = bool(sat.any())
-
-    def _pad_contacts(self) -> tuple[list[float], str | None]:
-        """The pads' normal forces (floats, pad order) and the first contact of a link that is
-        not a foot's (None if none), from the contacts of the last step (pads sole)."""
-        d = self.data
-        ncon = d.ncon
-        pads = [0.0] * self._n_pads
-        illegal = None
-        if ncon:
-            # the pads' forces summed in contact order (what np.bincount adds), in floats:
-            # a dozen contacts cost less in Python than numpy's per-call overhead
-            con = d.contact
-            slot, allowed, names = self._slot_list, self._allowed_list, self._names
-            fn = d.efc_force[con.efc_address[:ncon]].tolist()
-            for (g0, g1), f in zip(con.geom[:ncon].tolist(), fn, strict=True):
-                g = g0 if g0 > g1 else g1  # the ground's geoms come first (world body)
-                k = slot[g]
-                if k >= 0:
-                    pads[k] += f
-                if illegal is None and not allowed[g]:
-                    illegal = names[g]
-        return pads, illegal
-
-    def _box_contacts(self) -> tuple[np.ndarray, str | None]:
-        """The four sensor readings of each box sole (the contact forces split onto the sensor
-        positions) and the first contact of a link that is not a foot's (None if none)."""
-        d = self.data
-        ncon = d.ncon
-        forces = np.zeros(self._n_pads)
-        if not ncon:
-            return forces, None
-        con = d.contact
-        geom = con.geom[:ncon]
-        fn = d.efc_force[con.efc_address[:ncon]]
-        robot_geom = geom.max(axis=1)  # the ground's geoms come first (world body)
-        foot = self._foot[robot_geom]
-        for k in range(2):
-            sel = foot == k
-            if sel.any():
-                b = self._sole_bodies[k]
-                local = (con.pos[:ncon][sel] - d.xpos[b]) @ d.xmat[b].reshape(3, 3)
-                forces[4 * k : 4 * k + 4] = split_to_sensors(
-                    local[:, :2], fn[sel], self._sensor_xy[k]
-                )
-        allowed = self._allowed[robot_geom]
-        illegal = None if allowed.all() else self._names[int(robot_geom[np.argmin(allowed)])]
-        return forces, illegal
-
-    def step_record(self, rows: Any, k: int) -> tuple[Any, tuple, str | None]:
-        """:meth:`World.step_record` without a :class:`Measurement`: the same numbers as
-        :meth:`step` then :meth:`read`, written straight into the rows (pads sole; the box sole
-        and the viewer take the generic path)."""
-        if self.sole != "pads" or self._viewer is not None:
-            return super().step_record(rows, k)
-        self.step()
-        pads, illegal = self._pad_contacts()
-        rows.pad_f[k] = pads
-        xpos = self._xpos
-        xpos.take(self._pad_bodies, axis=0, out=rows.pad_p[k])
-        xpos.take(self._sole_bodies, axis=0, out=rows.soles[k])
-        rows.com[k] = self._subtree_com[self.root]
-        if self.locked:
-            rows.qa[k], rows.tau[k] = self._locked_q, 0.0
-            rows.qa[k, self._movable], rows.tau[k, self._movable] = self._qpos, self._tau
-        else:
-            rows.qa[k], rows.tau[k] = self._qpos, self._tau
-        w, x, y, z = self._qpos_all[3:7].tolist()
-        return self._xipos[self.root].tolist(), (x, y, z, w), illegal
-
-    def read(self) -> Measurement:
-        if self.sole == "pads":
-            pads, illegal = self._pad_contacts()
-            forces = np.array(pads)
-        else:
-            forces, illegal = self._box_contacts()
-        w, x, y, z = self._qpos_all[3:7].tolist()
-        xpos = self._xpos
-        q, qd, tau = self._qpos.copy(), self._qvel.copy(), self._tau.copy()
-        if self.locked:
-            n, cols = len(self._locked_q), self._movable
-            q, qd, tau = self._locked_q.copy(), np.zeros(n), np.zeros(n)
-            q[cols], qd[cols], tau[cols] = self._qpos, self._qvel, self._tau
-        return Measurement(
-            forces, xpos.take(self._pad_bodies, axis=0), xpos.take(self._sole_bodies, axis=0),
-            self._subtree_com[self.root].copy(), self._xipos[self.root].copy(), (x, y, z, w),
-            q, qd, tau, illegal,
-        )  # fmt: skip
-
-    def imu(self) -> tuple[np.ndarray, np.ndarray]:
-        d = self.data
-        r = np.zeros(9)
-        mujoco.mju_quat2Mat(r, d.qpos[3:7])
-        r = r.reshape(3, 3)
-        return r, r @ d.qvel[3:6]
 
     def save_state(self) -> dict[str, Any]:
         """A copy of ``MjData`` (``mj_copyData``), of the servo targets in the model's equality
