@@ -9,9 +9,11 @@ solver; single-threaded and deterministic (same calls, identical arrays).
 velocity to ``lambda`` times the angle error, PyBullet's velocity-level law, with ``lambda`` the
 bandwidth (``servo.model = "stiff"``: ``servo.bandwidth``; ``"webots"``: Webots' P = 10 1/s). The
 stiff servo's target leads by its lag ``1 / lambda`` times the target velocity (velocity
-feed-forward), Webots' does not; the target stays within
-``max_velocity / lambda`` of the angle (the velocity limit); a servo whose torque exceeds the
-torque limit gives way to its motor at the limit until the joint reaches the commanded velocity.
+feed-forward), Webots' does not. The commanded next velocity stays within the velocity limit and
+within ``max_torque h / M_jj`` of the joint's velocity (what the torque limit can do in one step
+with the other joints held, ``M_jj`` at the pose of :meth:`MuJoCoWorld.reset_pose`); a servo whose
+torque still exceeds the torque limit gives way to its motor at the limit until the joint reaches
+the commanded velocity.
 MuJoCo's velocity actuators were tried first and rang or chattered against the contacts
 (``docs/simulation.md``).
 
