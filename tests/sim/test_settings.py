@@ -61,7 +61,8 @@ def test_dict_round_trip_and_flat_equals_dotted():
         ("disturbances.payload_offset_m", (0.6, 0.0, 0.0)), ("disturbances.payload_offset_m", (0.0, 0.0)),
         ("disturbances.payload_offset_m", "x"), ("disturbances.payload_link", ""),
         ("disturbances.payload_link", 3), ("contact.noslip_iterations", 0),
-        ("contact.noslip_iterations", 2.5),
+        ("contact.noslip_iterations", 2.5), ("contact.solver", "lemke"), ("contact.solver", 1),
+        ("contact.cfm", -1e-6), ("contact.cfm", 0.02), ("contact.cfm", "x"),
     ],
 )  # fmt: skip
 def test_a_bad_value_names_its_setting_and_value(path, value):

@@ -25,11 +25,12 @@ import numpy as np
 import pybullet as p
 from pybullet_utils.bullet_client import BulletClient
 
-from zmpbench.checks import boolean, in_range, integer, non_negative, positive
+from zmpbench.checks import boolean, in_range, non_negative, positive
 from zmpbench.errors import ParameterError
 from zmpbench.sim.joint_lock import check_locked, locked_urdf, upper_body_angles
 from zmpbench.sim.pybullet_pose import matrix_to_quat, pose_matrix  # noqa: F401  (re-exported)
 from zmpbench.sim.pybullet_sole import box_sole_urdf, foot_damping, sensor_readings
+from zmpbench.sim.pybullet_solver import configure_solver
 from zmpbench.sim.world import Measurement, World, standing_placement
 
 GRAVITY_M_S2 = 9.81
@@ -45,7 +46,8 @@ class PyBulletWorld(World):
         position_gain, velocity_gain: the servos' PyBullet gains (bandwidth = position_gain /
             timestep in 1/s).
         lateral_friction: Coulomb friction of the ground and the pads.
-        solver_iterations: PyBullet's constraint-solver iterations.
+        solver_iterations: PyBullet's constraint-solver iterations (with ``solver="dantzig"``:
+            those of the fallback if the pivoting fails).
         terrain: a :class:`zmpbench.terrain.Terrain` to build instead of the plane at z = 0.
         gui: open PyBullet's window (needs a display); the numbers are the same as headless.
         urdf_path: another URDF of the same robot (default ``robot.urdf_path``).
@@ -61,6 +63,9 @@ class PyBulletWorld(World):
         locked_joints: joint name -> angle [rad] of joints loaded as fixed joints at that angle
             (:mod:`.joint_lock`; ``servo.lock_upper_body``); they are read at that angle with
             zero velocity and torque, and cannot be given another angle.
+        solver, cfm: the constraint solver (``"si"``, PyBullet's sequential impulse, or
+            ``"dantzig"``, Bullet's direct MLCP solver) and its global constraint-force mixing
+            (:mod:`.pybullet_solver`).
     """
 
     def __init__(
@@ -79,6 +84,8 @@ class PyBulletWorld(World):
         contact_damping: float | None = None,
         servo_model: str = "stiff",
         locked_joints: Mapping[str, float] | None = None,
+        solver: str = "si",
+        cfm: float = 0.0,
     ) -> None:
         from zmpbench.robots import Robot
         from zmpbench.sim.settings import SERVO_MODELS, SOLES, WEBOTS_MOTOR_P
@@ -111,8 +118,6 @@ class PyBulletWorld(World):
         self._feedforward = servo_model == "stiff"
         lateral_friction = in_range("lateral_friction", lateral_friction, 0.0, 10.0,
                                     low_open=True, error=ParameterError)  # fmt: skip
-        solver_iterations = integer("solver_iterations", solver_iterations, 1, 10000,
-                                    ParameterError)  # fmt: skip
         check_terrain(terrain)
         self.locked = check_locked(locked_joints, robot)
         self.max_torque = float(robot.max_torque)
@@ -124,12 +129,7 @@ class PyBulletWorld(World):
         self.client = BulletClient(connection_mode=p.GUI if gui else p.DIRECT)
         c = self.client
         c.resetSimulation()
-        c.setPhysicsEngineParameter(
-            fixedTimeStep=self.timestep,
-            numSolverIterations=int(solver_iterations),
-            numSubSteps=0,
-            deterministicOverlappingPairs=1,
-        )
+        configure_solver(c, self.timestep, solver, cfm, solver_iterations)
         c.setGravity(0.0, 0.0, -GRAVITY_M_S2)
         if terrain is None:
             plane_shape = c.createCollisionShape(p.GEOM_PLANE)
@@ -247,6 +247,8 @@ class PyBulletWorld(World):
             contact_damping=settings.contact.damping,
             servo_model=settings.servo.model,
             locked_joints=locked,
+            solver=settings.contact.solver,
+            cfm=settings.contact.cfm,
         )
 
     # -- the World interface -------------------------------------------------------------------

@@ -41,6 +41,8 @@ from zmpbench.errors import ParameterError
 from zmpbench.sim.settings_disturbances import DisturbanceSettings, Push  # noqa: F401
 from zmpbench.sim.settings_parts import (  # noqa: F401  (re-exported)
     DEFAULT_NOSLIP_ITERATIONS,
+    DEFAULT_PYBULLET_CFM,
+    DEFAULT_PYBULLET_SOLVER,
     DEFAULT_SERVO_BANDWIDTH,
     ENGINES,
     ESTIMATORS,
@@ -49,6 +51,7 @@ from zmpbench.sim.settings_parts import (  # noqa: F401  (re-exported)
     MAX_PUSHES,
     MAX_SIMULATED_TIME_S,
     PELVIS_MODES,
+    PYBULLET_SOLVERS,
     REFERENCE_SHAPES,
     SERVO_MODELS,
     SOLES,
@@ -126,6 +129,16 @@ class WalkSettings:
                 "contact.noslip_iterations", self.contact.noslip_iterations,
                 f"{DEFAULT_NOSLIP_ITERATIONS} (the default) with engine != 'mujoco' (MuJoCo only)",
             )  # fmt: skip
+        if self.engine != "pybullet":
+            for name, default in (
+                ("solver", DEFAULT_PYBULLET_SOLVER),
+                ("cfm", DEFAULT_PYBULLET_CFM),
+            ):
+                if getattr(self.contact, name) != default:
+                    raise ParameterError(
+                        f"contact.{name}", getattr(self.contact, name),
+                        f"{default!r} (the default) with engine != 'pybullet' (PyBullet only)",
+                    )  # fmt: skip
 
     # -- dotted paths ------------------------------------------------------------------------
     @classmethod

@@ -28,6 +28,14 @@ SOLES = ("pads", "box")
 SERVO_MODELS = ("stiff", "webots")
 #: MuJoCo's no-slip iterations by default (``contact.noslip_iterations``).
 DEFAULT_NOSLIP_ITERATIONS = 10
+#: PyBullet's constraint solvers (``contact.solver``: :mod:`zmpbench.sim.pybullet_solver`) and the
+#: defaults of the solver and of its constraint-force mixing (``contact.cfm``).
+PYBULLET_SOLVERS = ("si", "dantzig")
+DEFAULT_PYBULLET_SOLVER = "si"
+DEFAULT_PYBULLET_CFM = 0.0
+#: Largest accepted ``contact.cfm``: at 1e-4 the fig9 walk's jerk is already +50 % off the
+#: converged value (``docs/simulation.md``).
+MAX_PYBULLET_CFM = 1e-2
 #: Default servo bandwidth [1/s]: PyBullet position gain = bandwidth * physics_dt.
 DEFAULT_SERVO_BANDWIDTH = 500.0
 #: Webots' HOAP-2 contact as a spring and damper per contact joint: ODE's soft constraint at step
@@ -282,6 +290,13 @@ class ContactSettings:
             error there). The default 10 holds the stance foot on a 15° slope, where the soft
             friction constraint alone lets it creep until the robot falls; 0 saves about 10 us
             per step (``docs/simulation.md``).
+        solver: PyBullet's constraint solver, ``"si"`` (its sequential impulse, iterated
+            ``solver_iterations`` times) or ``"dantzig"`` (Bullet's direct MLCP solver, exact at
+            each step; ``solver_iterations`` are then its fallback's). PyBullet only: another
+            value than the default is an error with MuJoCo (Newton's method).
+        cfm: PyBullet's global constraint-force mixing, in [0, 0.01] (0: none, PyBullet's
+            default); the direct solver needs a little (``docs/simulation.md``). PyBullet only,
+            as ``solver``.
     """
 
     sole: str = "pads"
@@ -290,9 +305,13 @@ class ContactSettings:
     lateral_friction: float = 1.0
     solver_iterations: int = 100
     noslip_iterations: int = DEFAULT_NOSLIP_ITERATIONS
+    solver: str = DEFAULT_PYBULLET_SOLVER
+    cfm: float = DEFAULT_PYBULLET_CFM
 
     def __post_init__(self) -> None:
         _choice("contact.sole", self.sole, SOLES)
+        _choice("contact.solver", self.solver, PYBULLET_SOLVERS)
+        object.__setattr__(self, "cfm", in_range("contact.cfm", self.cfm, 0.0, MAX_PYBULLET_CFM))
         if (self.stiffness is None) != (self.damping is None):
             raise ParameterError(
                 "contact.stiffness",
