@@ -41,6 +41,12 @@ from __future__ import annotations
 import math
 from typing import Literal
 
+from zmpbench.robots.hoap2.mass_tables import (
+    ARM_MASS_PROPS,
+    LEG_MASS_PROPS,
+    V6_ROOT_INERTIA,
+    V6_TORSO,
+)
 from zmpbench.robots.model import (
     AXIS_VECTORS,
     LEG_AXES,
@@ -69,6 +75,8 @@ __all__ = [  # the model's data classes live in zmpbench.robots.model; re-export
     "LINKS",
     "LINKS_BY_NAME",
     "TOTAL_MASS_KG",
+    "V6_ROOT_INERTIA",
+    "V6_TORSO",
     "ZERO_INERTIA",
     "Axis",
     "Box",
@@ -179,60 +187,6 @@ HAND_COM_M = (0.02, 0.0, 0.0)  # assumption
 HAND_BOX_M = (0.04, 0.02, 0.03)  # assumption (inertia and collision)
 HAND_JOINT_BEYOND_ELBOW_M = 0.1  # Webots
 
-V6_TORSO = {
-    "mass": 1.59374,
-    "com": (-0.0826368, 1.19112e-05, 0.0860519),
-    "inertia": Inertia(0.00477151, -7.27252e-05, 0.000549937, 0.0053364, 5.71186e-05, 0.00551773),
-}
-V6_ROOT_INERTIA = Inertia(0.0295574, -4.37461e-05, 0.0176377, 0.0456095, 4.46169e-05, 0.0222955)
-
-_LEG_DATA = {
-    # name: (mass, com, inertia) -- V6
-    "RLEG1": (0.039388, (0.00383869, 4.05183e-10, 0.0219162),
-              Inertia(9.5769e-06, -2.48926e-12, 1.29806e-06, 2.77458e-05, 1.0806e-12, 2.37104e-05)),
-    "RLEG2": (0.172696, (0.0034717, -0.00050103, -0.00328966),
-              Inertia(4.51904e-05, -3.28855e-07, 1.01226e-06, 5.5582e-05, 6.18885e-07, 6.31338e-05)),
-    "RLEG3": (0.438575, (0.0075828, -0.00142801, -0.0718179),
-              Inertia(0.000472676, -9.52495e-06, 1.44579e-05, 0.000435755, 1.3233e-05, 0.000231713)),
-    "RLEG4": (0.285982, (0.011724, -0.00282151, -0.0429165),
-              Inertia(0.000295317, -8.29468e-06, -3.29998e-06, 0.000225932, 4.55079e-06, 0.000184076)),
-    "RLEG5": (0.171128, (0.00465209, -0.000732177, 0.00324289),
-              Inertia(4.59388e-05, -5.54424e-07, -4.08202e-07, 5.11179e-05, -7.20727e-08, 5.94587e-05)),
-    "RLEG6": (0.136753, (0.00382498, -7.8596e-05, -0.0248732),
-              Inertia(5.97968e-05, -3.80602e-07, 1.70683e-05, 0.000139643, 7.14057e-08, 0.000155016)),
-    "LLEG1": (0.039388, (0.00383869, 4.05183e-10, 0.0219162),
-              Inertia(9.5769e-06, -2.48926e-12, 1.29805e-06, 2.77458e-05, 1.0806e-12, 2.37104e-05)),
-    "LLEG2": (0.172696, (0.0034717, 0.000632384, -0.00328965),
-              Inertia(4.51248e-05, 3.50678e-07, 1.01227e-06, 5.5582e-05, -2.93348e-07, 6.30681e-05)),
-    "LLEG3": (0.438537, (0.00757808, 0.00134158, -0.0719284),
-              Inertia(0.000473478, 1.0435e-05, 1.49663e-05, 0.000436352, -1.45158e-05, 0.000231801)),
-    "LLEG4": (0.285827, (0.0117224, 0.00297258, -0.0429459),
-              Inertia(0.000291216, 8.3792e-06, -2.84645e-06, 0.00022281, -4.79234e-06, 0.000182049)),
-    "LLEG5": (0.171128, (0.0046521, 0.000781358, 0.00324289),
-              Inertia(4.59261e-05, 6.5051e-07, -4.08202e-07, 5.11179e-05, 4.99529e-07, 5.94459e-05)),
-    "LLEG6": (0.136753, (0.00382498, -7.8596e-05, -0.0248732),
-              Inertia(5.97968e-05, -3.80602e-07, 1.70683e-05, 0.000139643, 7.14057e-08, 0.000155016)),
-}  # fmt: skip
-
-_ARM_DATA = {
-    "RARM1": (0.199031, (5.69887e-05, 0.0110127, -0.0359362),
-              Inertia(0.000142087, -7.51591e-08, 5.7584e-08, 0.000117938, -3.3901e-05, 6.52462e-05)),
-    "RARM2": (0.201439, (0.00991178, -1.0018e-05, -0.00228432),
-              Inertia(0.000135628, -2.71682e-07, 1.53672e-05, 0.000153251, 2.07022e-07, 7.07822e-05)),
-    "RARM3": (0.220645, (0.0686287, 0.00296507, 7.84674e-05),
-              Inertia(5.65823e-05, 8.27732e-07, -1.85832e-08, 0.000109558, -9.41629e-08, 0.000122386)),
-    "RARM4": (0.167552, (0.0462381, 0.00506259, -0.00529589),
-              Inertia(3.4078e-05, 1.85149e-05, -2.40293e-06, 0.000270963, -1.29926e-06, 0.000280658)),
-    "LARM1": (0.199031, (-5.69861e-05, -0.0110127, -0.0359362),
-              Inertia(0.000142087, -7.51502e-08, -5.75829e-08, 0.000117938, 3.3901e-05, 6.52462e-05)),
-    "LARM2": (0.201439, (0.00991178, -0.00010261, -0.00228305),
-              Inertia(0.000135627, 1.60475e-07, 1.53617e-05, 0.000153253, 2.49619e-07, 7.07801e-05)),
-    "LARM3": (0.218287, (0.0683622, -0.00294852, -2.62502e-05),
-              Inertia(5.56209e-05, -8.96281e-07, -2.30691e-07, 0.000107647, -2.35113e-07, 0.000120095)),
-    "LARM4": (0.167592, (0.0462509, -0.00506689, -0.00529948),
-              Inertia(3.4073e-05, -1.84659e-05, -2.39305e-06, 0.000271298, 1.29841e-06, 0.000281004)),
-}  # fmt: skip
-
 # Collision primitives (model choice; the pelvis/hip boxes follow the Webots boxes' sizes).
 _THIGH_BOX = Box((0.05, 0.055, 0.06), (0.008, 0.0, -0.05))
 _SHANK_BOX = Box((0.05, 0.055, 0.06), (0.008, 0.0, -0.05))
@@ -256,7 +210,7 @@ def _arm_links(side: Literal["R", "L"]) -> list[LinkSpec]:
     parent = "TORSO"
     for i in range(4):
         name = f"{side}ARM{i + 1}"
-        m, c, inertia = _ARM_DATA[name]
+        m, c, inertia = ARM_MASS_PROPS[name]
         suffix = ARM_JOINT_SUFFIXES[i]
         links.append(
             LinkSpec(
@@ -375,8 +329,8 @@ def _description() -> BipedDescription:
         pad_offsets=SENSOR_OFFSETS_M,
         pad_names=SENSOR_NAMES,
         leg_limits_deg=tuple(_R_LEG_LIMITS[k] for k in LEG_JOINT_SUFFIXES),
-        right_leg=tuple(MassProps(*_LEG_DATA[f"RLEG{i}"]) for i in range(1, 7)),
-        left_leg=tuple(MassProps(*_LEG_DATA[f"LLEG{i}"]) for i in range(1, 7)),
+        right_leg=tuple(MassProps(*LEG_MASS_PROPS[f"RLEG{i}"]) for i in range(1, 7)),
+        left_leg=tuple(MassProps(*LEG_MASS_PROPS[f"LLEG{i}"]) for i in range(1, 7)),
         hip_box=_HIP_BOX,
         thigh_box=_THIGH_BOX,
         shank_box=_SHANK_BOX,
