@@ -18,7 +18,6 @@ from __future__ import annotations
 import os
 from collections.abc import Mapping
 from functools import partial
-from itertools import chain
 from typing import Any
 
 import numpy as np
@@ -29,15 +28,16 @@ from zmpbench.checks import boolean, in_range, non_negative, positive
 from zmpbench.errors import ParameterError
 from zmpbench.sim.joint_lock import check_locked, locked_urdf, upper_body_angles
 from zmpbench.sim.pybullet_pose import matrix_to_quat, pose_matrix  # noqa: F401  (re-exported)
-from zmpbench.sim.pybullet_sole import box_sole_urdf, foot_damping, sensor_readings
+from zmpbench.sim.pybullet_sensing import PyBulletSensing
+from zmpbench.sim.pybullet_sole import box_sole_urdf, foot_damping
 from zmpbench.sim.pybullet_solver import configure_solver
-from zmpbench.sim.world import Measurement, World, standing_placement
+from zmpbench.sim.world import World, standing_placement
 
 GRAVITY_M_S2 = 9.81
 SIDES = ("L", "R")  # the order of pads and soles in a Measurement: left foot, then right
 
 
-class PyBulletWorld(World):
+class PyBulletWorld(PyBulletSensing, World):
     """PyBullet, one robot, a plane or a terrain.
 
     Args:
@@ -324,64 +324,6 @@ class PyBulletWorld(World):
         for _ in range(n):
             step()
         self.steps += n
-
-    def read(self) -> Measurement:
-        body = self.body
-        forces = np.zeros(len(self.pads))
-        illegal = None
-        box = self.sole == "box"
-        on_sole: list[list] = [[], []]
-        slots = self._sole_slot if box else self._pad_slot
-        for ground in self.ground_bodies:
-            for pt in self._contacts(bodyA=body, bodyB=ground):
-                slot = slots.get(pt[3])
-                if slot is None:
-                    if pt[3] not in self._allowed and illegal is None:
-                        illegal = self._names.get(pt[3], str(pt[3]))
-                elif box:
-                    on_sole[slot].append((pt[6], pt[9]))
-                else:
-                    forces[slot] += pt[9]
-        states = self._link_states(body, self._state_links, computeForwardKinematics=True)
-        n_st = len(states)  # fromiter over the flattened tuples: the same doubles, half the cost
-        pos = np.fromiter(chain.from_iterable([s[0] for s in states]), float, 3 * n_st)
-        pos = pos.reshape(n_st, 3)
-        frames = np.fromiter(chain.from_iterable([s[4] for s in states]), float, 3 * n_st)
-        frames = frames.reshape(n_st, 3)
-        if box:
-            k = len(self._sensor_xy)
-            for side, (i, pts) in enumerate(zip(range(self._sl_soles.start, self._sl_soles.stop),
-                                                on_sole, strict=True)):  # fmt: skip
-                if pts:
-                    rot = np.array(p.getMatrixFromQuaternion(states[i][5])).reshape(3, 3)
-                    forces[side * k : (side + 1) * k] = sensor_readings(
-                        np.array([q for q, _ in pts]), np.array([f for _, f in pts]),
-                        frames[i], rot, self._sensor_xy,
-                    )  # fmt: skip
-        base_pos, base_orn = self._base(body)
-        nm = len(self._massive)
-        com = (self._masses @ pos[:nm] + self._base_mass * np.asarray(base_pos)) / self.total_mass
-        jst = self._joint_states(body, self._joints)
-        js = np.fromiter(
-            chain.from_iterable([(s[0], s[1], s[3]) for s in jst]), float, 3 * len(jst)
-        )
-        js = js.reshape(len(jst), 3)
-        q, qd, tau = js[:, 0], js[:, 1], js[:, 2]
-        if self.locked:
-            m, n = self._movable, len(self._locked_q)
-            q, qd, tau = self._locked_q.copy(), np.zeros(n), np.zeros(n)
-            q[m], qd[m], tau[m] = js[:, 0], js[:, 1], js[:, 2]
-        return Measurement(
-            forces, frames[self._sl_pads], frames[self._sl_soles], com, np.asarray(base_pos),
-            base_orn, q, qd, tau, illegal,
-        )  # fmt: skip
-
-    def imu(self) -> tuple[np.ndarray, np.ndarray]:
-        c = self.client
-        _, quat = c.getBasePositionAndOrientation(self.body)
-        _, omega = c.getBaseVelocity(self.body)
-        r = pose_matrix((0.0, 0.0, 0.0), quat) @ np.linalg.inv(self._base_local_inertial)
-        return r[:3, :3], np.asarray(omega, dtype=float)
 
     def save_state(self) -> tuple[int, int, int]:
         """``p.saveState`` (bodies, velocities, contact points for the solver's warm start) with
