@@ -33,8 +33,8 @@ DEFAULT_NOSLIP_ITERATIONS = 10
 PYBULLET_SOLVERS = ("si", "dantzig")
 DEFAULT_PYBULLET_SOLVER = "si"
 DEFAULT_PYBULLET_CFM = 0.0
-#: Largest accepted ``contact.cfm``: at 1e-4 the fig9 walk's jerk is already +50 % off the
-#: converged value (``docs/simulation.md``).
+#: Largest accepted ``contact.cfm``: with Dantzig at 1e-4 the fig9 walk's jerk is already 78 %
+#: above the converged value (``docs/simulation.md``).
 MAX_PYBULLET_CFM = 1e-2
 #: Default servo bandwidth [1/s]: PyBullet position gain = bandwidth * physics_dt.
 DEFAULT_SERVO_BANDWIDTH = 500.0
@@ -292,8 +292,10 @@ class ContactSettings:
             per step (``docs/simulation.md``).
         solver: PyBullet's constraint solver, ``"si"`` (its sequential impulse, iterated
             ``solver_iterations`` times) or ``"dantzig"`` (Bullet's direct MLCP solver, exact at
-            each step; ``solver_iterations`` are then its fallback's). PyBullet only: another
-            value than the default is an error with MuJoCo (Newton's method).
+            each step; ``solver_iterations`` are then its fallback's). Dantzig is for flat
+            ground: on a 15° slope it lets the stance foot rock (0.5° against 0.04° converged).
+            PyBullet only: another value than the default is an error with MuJoCo (Newton's
+            method).
         cfm: PyBullet's global constraint-force mixing, in [0, 0.01] (0: none, PyBullet's
             default); the direct solver needs a little (``docs/simulation.md``). PyBullet only,
             as ``solver``.
