@@ -85,6 +85,16 @@ _PARTS: dict[str, type] = {
 }
 
 
+#: Contact settings only one engine has: name -> (that engine, the default every other engine
+#: must keep).
+_ENGINE_ONLY: dict[str, tuple[str, Any]] = {
+    "noslip_iterations": ("mujoco", DEFAULT_NOSLIP_ITERATIONS),
+    "solver": ("pybullet", DEFAULT_PYBULLET_SOLVER),
+    "cfm": ("pybullet", DEFAULT_PYBULLET_CFM),
+}
+_ENGINE_TITLES = {"pybullet": "PyBullet", "mujoco": "MuJoCo"}
+
+
 @dataclass(frozen=True)
 class WalkSettings:
     """Every setting of a simulated walk (module docstring).
@@ -124,21 +134,13 @@ class WalkSettings:
         if not isinstance(self.robot, str) or not self.robot:
             raise ParameterError("robot", self.robot, "a registered robot name")
         _choice("engine", self.engine, ENGINES)
-        if self.engine != "mujoco" and self.contact.noslip_iterations != DEFAULT_NOSLIP_ITERATIONS:
-            raise ParameterError(
-                "contact.noslip_iterations", self.contact.noslip_iterations,
-                f"{DEFAULT_NOSLIP_ITERATIONS} (the default) with engine != 'mujoco' (MuJoCo only)",
-            )  # fmt: skip
-        if self.engine != "pybullet":
-            for name, default in (
-                ("solver", DEFAULT_PYBULLET_SOLVER),
-                ("cfm", DEFAULT_PYBULLET_CFM),
-            ):
-                if getattr(self.contact, name) != default:
-                    raise ParameterError(
-                        f"contact.{name}", getattr(self.contact, name),
-                        f"{default!r} (the default) with engine != 'pybullet' (PyBullet only)",
-                    )  # fmt: skip
+        for name, (engine, default) in _ENGINE_ONLY.items():
+            value = getattr(self.contact, name)
+            if self.engine != engine and value != default:
+                raise ParameterError(
+                    f"contact.{name}", value,
+                    f"{default!r} (the default) with engine != {engine!r} ({_ENGINE_TITLES[engine]} only)",
+                )  # fmt: skip
 
     # -- dotted paths ------------------------------------------------------------------------
     @classmethod
