@@ -3,14 +3,14 @@
 ``python -m analysis.terrain_runs [--generators A B] [--workers 2] [--out figures]`` walks each
 registered generator (default: ``convolution_sum``, ``preview_control``, ``linear_mpc``) across
 each terrain of :data:`RUNS` with :func:`analysis.terrain_walks.terrain_walk` (the planner's
-footsteps, the paper's timing, 50 ms generator period, 1 kHz physics) and writes
+footsteps, the paper's timing, 50 ms generator period, the engine's default physics) and writes
 ``terrain_runs.json`` (one :func:`~analysis.terrain_walks.terrain_summary` per walk, plus the
 machine) and ``terrain_runs.md`` (the table of ``docs/terrain.md``). Runs are independent and go to
 a process pool; the numbers do not depend on the number of workers (each walk is deterministic),
-only the wall times do. About 25 s of wall time per walk on one core.
+only the wall times do. About 5 s of wall time per walk on one core (PyBullet's default contact).
 
 ``--set PATH=VALUE`` (repeatable) changes a walk setting of every walk (e.g. ``contact.sole=box``,
-``contact.stiffness=20000``); the settings changed are recorded in the JSON (``settings``). Write
+``contact.solver=si``); the settings changed are recorded in the JSON (``settings``). Write
 such runs elsewhere than the committed table (``--out benchmarks/results/...``).
 
 ``--check`` writes nothing: it runs the selected walks and compares each with the committed

@@ -11,9 +11,11 @@ the stance foot's largest tilt for the convolution sum up the 15° slope (once p
 first process: a flat walk does not show what a solver does with friction on an incline). The
 deviations are from two references:
 
-* **the default**: PyBullet's sequential-impulse solver (``contact.solver = "si"``) at 100
-  iterations and 1 ms, the reference of issue 12's tolerances (share within +-0.2 points, jerk
-  within +-10 %, same completion);
+* **the earlier default**: PyBullet's sequential-impulse solver (``contact.solver = "si"``) at
+  100 iterations and 1 ms, the reference of issue 12's tolerances (share within +-0.2 points, jerk
+  within +-10 %, same completion); the default now is the direct solver with a CFM of 1e-6 and
+  the friction anchor at 2.5 ms, the upper body locked
+  (:data:`~zmpbench.sim.engine_defaults.ENGINE_DEFAULTS`);
 * **converged**: the same solver at 1000 iterations, where the rigid pads' forces have
   converged (400 iterations give the same share and a jerk 2 % off): what a faster setting
   should approach, not the 100-iteration solver's residual.
@@ -34,8 +36,10 @@ import time
 import warnings
 from pathlib import Path
 
+from zmpbench.sim.engine_defaults import PYBULLET_SEQUENTIAL_IMPULSE
+
 OUT = Path(__file__).resolve().parent / "results"
-SI = {"contact.solver": "si", "contact.cfm": 0.0}
+SI = PYBULLET_SEQUENTIAL_IMPULSE
 COMPLIANT = {**SI, "contact.stiffness": 20000.0, "contact.damping": 500.0}
 LOCK = {"servo.lock_upper_body": True}
 UNLOCK = {"servo.lock_upper_body": False}
@@ -43,13 +47,14 @@ UNLOCK = {"servo.lock_upper_body": False}
 MS2 = {"timing.physics_dt": 0.002, "timing.ik_dt": 0.004}
 MS25 = {"timing.physics_dt": 0.0025}
 MS1 = {"timing.physics_dt": 0.001}
+MS3 = {"timing.physics_dt": 0.003, "timing.ik_dt": 0.006}
 
 
-def dantzig(cfm: float) -> dict:
-    return {"contact.solver": "dantzig", "contact.cfm": cfm}
+def dantzig(cfm: float, anchor: bool = False) -> dict:
+    return {"contact.solver": "dantzig", "contact.cfm": cfm, "contact.friction_anchor": anchor}
 
 
-DEFAULT = "si 100 it, 1 ms (the default)"
+DEFAULT = "si 100 it, 1 ms (the earlier default)"
 CONVERGED = "si 1000 it, 1 ms (converged)"
 #: name -> (changes to the default settings, run in the first process only)
 ROWS: dict[str, tuple[dict, bool]] = {
@@ -72,6 +77,11 @@ ROWS: dict[str, tuple[dict, bool]] = {
     "dantzig cfm 1e-5, 1 ms, lock": ({**dantzig(1e-5), **LOCK, **MS1}, False),
     "dantzig cfm 1e-5, 2 ms, lock": ({**dantzig(1e-5), **LOCK, **MS2}, False),
     "dantzig cfm 1e-5, 2.5 ms, lock": ({**dantzig(1e-5), **LOCK, **MS25}, False),
+    "dantzig cfm 1e-6, 1 ms, lock, anchor": ({**dantzig(1e-6, True), **LOCK, **MS1}, False),
+    "dantzig cfm 1e-6, 2 ms, lock, anchor": ({**dantzig(1e-6, True), **LOCK, **MS2}, False),
+    "dantzig cfm 1e-6, 2.5 ms, lock, anchor (the default)": ({}, False),
+    "dantzig cfm 1e-5, 2.5 ms, lock, anchor": ({**dantzig(1e-5, True), **LOCK, **MS25}, False),
+    "dantzig cfm 1e-6, 3 ms, lock, anchor": ({**dantzig(1e-6, True), **LOCK, **MS3}, False),
 }
 #: Issue 12's tolerances: ZMP-in-sole share [percentage points], measured max jerk [%].
 ZMP_TOL_POINTS, JERK_TOL_PCT = 0.2, 10.0

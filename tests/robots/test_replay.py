@@ -22,7 +22,12 @@ from zmpbench.robots.hoap2.replay import (
     webots_to_model,
 )
 from zmpbench.robots.hoap2.replay_report import support_extent
+from zmpbench.sim.engine_defaults import PYBULLET_SEQUENTIAL_IMPULSE
 from zmpbench.sim.settings import WalkSettings
+
+#: PyBullet's sequential-impulse contact at 1 kHz, on which the replay pins below were measured
+#: (the default before the direct solver, ``docs/simulation.md``).
+SEQUENTIAL_IMPULSE = {**PYBULLET_SEQUENTIAL_IMPULSE, "timing.physics_dt": 0.001}
 
 COLUMNS = (
     [f"{s}leg_joint_{k}" for s in "rl" for k in range(1, 7)]
@@ -80,6 +85,8 @@ def test_bad_replay_options_are_typed_errors() -> None:
         replay(wait=-1.0)
     with pytest.raises(ParameterError, match="physics_dt"):
         replay(settings=WalkSettings().replace({"timing.physics_dt": 0.003, "timing.ik_dt": 0.003}))
+    with pytest.raises(ParameterError, match="lock_upper_body"):
+        replay(settings=WalkSettings().replace({"servo.lock_upper_body": True}))
 
 
 def test_combinations_cover_sole_contact_and_servo() -> None:
@@ -112,11 +119,14 @@ def test_replay_webots_combination_at_5_ms_plays_to_the_end(tmp_path) -> None:  
     (box sole, 20 kN/m and 500 N s/m per contact point, P = 10 1/s servo clipped at 5 rad/s and
     9 N m) and a 5 ms physics step, the recorded walk plays to its end: 20 touchdowns, 1.88 m,
     heading drift 12 deg (Webots: about 19 steps). This is a pin, not a robustness claim: at 1,
-    2, 2.5 and 10 ms the same replay falls (the next test). The figure is drawn from its JSON."""
+    2, 2.5 and 10 ms the same replay falls (the next test). The figure is drawn from its JSON.
+    Measured on PyBullet's sequential-impulse solver (:data:`SEQUENTIAL_IMPULSE`)."""
     _need_csv()
     png = tmp_path / "replay.png"
     argv = ["--combination", WEBOTS_COMBINATION, "--set", "timing.physics_dt=0.005",
             "--set", "timing.ik_dt=0.005", "--figure", str(png)]  # fmt: skip
+    argv += [a for k, v in SEQUENTIAL_IMPULSE.items() if k != "timing.physics_dt"
+             for a in ("--set", f"{k}={v}")]  # fmt: skip
     assert main(argv) == 0 and png.stat().st_size > 10_000
     r = json.loads(png.with_suffix(".json").read_text())["figure_row"]
     assert r["settings"]["timing.physics_dt"] == 0.005 and r["settings"]["servo.model"] == "webots"
@@ -156,8 +166,11 @@ def test_replay_at_1_khz_falls_in_the_first_right_swing() -> None:
     """Measured at the project's 1 kHz on the Webots combination: the left foot unloads at
     0.3 s (the recording lifts it at about 0.5 s), lands at 1.42 s (recording: about 1.3 s),
     and the robot falls outward over it at 1.99 s during the first right swing. Pinned so a
-    model change that improves or breaks it shows up."""
+    model change that improves or breaks it shows up. Measured on PyBullet's sequential-impulse
+    solver (:data:`SEQUENTIAL_IMPULSE`)."""
     _need_csv()
-    r = replay(settings=WalkSettings().replace(COMBINATIONS[WEBOTS_COMBINATION]))
+    r = replay(
+        settings=WalkSettings().replace({**COMBINATIONS[WEBOTS_COMBINATION], **SEQUENTIAL_IMPULSE})
+    )
     assert r.fell and 1.5 < r.fall_time < 2.5
     assert r.touchdown_times[0][1] == "L" and 1.3 < r.touchdown_times[0][0] < 1.6

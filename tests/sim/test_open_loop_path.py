@@ -16,12 +16,13 @@ ARRAYS = ("zmp", "com", "joint_angles", "joint_torques", "pad_forces", "pad_posi
 CASES = {
     "plain": {},
     "upper body locked": {"servo.lock_upper_body": True},
+    "upper body servoed": {"servo.lock_upper_body": False},
     # every per-step input the open path handles: a push, noisy and biased sensors, latency,
-    # targets every other step
+    # targets every few steps
     "disturbed": {
         "disturbances.pushes": [{"start": 0.6, "duration": 0.05, "force": (8.0, -5.0, 0.0)}],
         "disturbances.sensor_noise_n": 0.5, "disturbances.sensor_bias_n": 0.2,
-        "disturbances.servo_latency_ticks": 2, "timing.control_dt": 0.002,
+        "disturbances.servo_latency_ticks": 2, "timing.control_dt": 0.005,
     },
     "falls": {"disturbances.pushes": [{"start": 0.5, "duration": 0.1, "force": (0.0, 150.0, 0.0)}]},
 }  # fmt: skip

@@ -7,6 +7,7 @@ import pytest
 
 from zmpbench.errors import ParameterError
 from zmpbench.robots import get_robot
+from zmpbench.sim.engine_defaults import PYBULLET_SEQUENTIAL_IMPULSE
 from zmpbench.sim.engines import make_world
 from zmpbench.sim.pybullet_sole import BULLET_DEFAULT_CONTACT_DAMPING, box_sole_of
 from zmpbench.sim.pybullet_world import PyBulletWorld
@@ -54,7 +55,7 @@ def test_contact_parameters_reach_the_engine_with_bullets_combination() -> None:
     """The foot links carry k and c - 0.1 (the ground keeps Bullet's 0.1 N s/m); the pads, not
     touching the ground with a box sole, carry nothing."""
     with _world(**{"contact.sole": "box", "contact.stiffness": WEBOTS_CONTACT_STIFFNESS,
-                   "contact.damping": WEBOTS_CONTACT_DAMPING}) as w:  # fmt: skip
+                   "contact.damping": WEBOTS_CONTACT_DAMPING, **PYBULLET_SEQUENTIAL_IMPULSE}) as w:  # fmt: skip
         for j in w.soles:
             info = w.client.getDynamicsInfo(w.body, j)
             assert info[9] == pytest.approx(WEBOTS_CONTACT_STIFFNESS)
@@ -95,11 +96,13 @@ def test_box_sole_readings_keep_the_contact_force_and_its_cop() -> None:
 def test_static_sinkage_is_weight_over_contacts_times_stiffness(sole: str) -> None:
     """Standing still on n contact points of k = 20 kN/m each, the mean contact depth grows by
     m g / (n k) (0.44 mm for n = 8) over the rigid contact's (which leaves ~0.01 mm): Sum k d_i
-    = m g whatever the load's distribution. 2 % covers the solver's convergence."""
+    = m g whatever the load's distribution. 2 % covers the solver's convergence (the
+    sequential-impulse solver at 1 ms: the direct one has no contact spring)."""
     depth = {}
     for contact in ("rigid", "webots"):
         k, c = (None, None) if contact == "rigid" else (2e4, 500.0)
-        with _world(**{"contact.sole": sole, "contact.stiffness": k, "contact.damping": c}) as w:
+        spring = {"contact.sole": sole, "contact.stiffness": k, "contact.damping": c}
+        with _world(**spring, **PYBULLET_SEQUENTIAL_IMPULSE, **{"timing.physics_dt": 0.001}) as w:
             w.reset_pose(ROBOT.standing_pose())
             w.step(1500)
             pts = _contacts(w)

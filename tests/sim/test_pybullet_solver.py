@@ -1,6 +1,7 @@
-"""PyBullet's constraint solver (``contact.solver``, ``contact.cfm``): the choice reaches the
-engine, bad values are typed errors, and the direct solver gives the rigid pads the force split of
-equally compliant pads, which the iterative solver leaves to chance."""
+"""PyBullet's constraint solver (``contact.solver``, ``contact.cfm``, ``contact.friction_anchor``):
+the choice reaches the engine, bad values are typed errors, the engine defaults follow the engine,
+and the direct solver (the default) gives the rigid pads the force split of equally compliant
+pads, which the iterative solver leaves to chance."""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ import pytest
 
 from zmpbench.errors import ParameterError
 from zmpbench.robots import get_robot
+from zmpbench.sim.engine_defaults import ENGINE_DEFAULTS
 from zmpbench.sim.engines import make_world
 from zmpbench.sim.pybullet_world import PyBulletWorld
 from zmpbench.sim.settings import WalkSettings
@@ -35,7 +37,7 @@ def test_bad_solver_options_are_typed_errors(kwargs: dict, name: str) -> None:
 
 @pytest.mark.parametrize(
     ("path", "value"),
-    [("contact.solver", "dantzig"), ("contact.cfm", 1e-5)],
+    [("contact.solver", "dantzig"), ("contact.cfm", 1e-5), ("contact.friction_anchor", True)],
 )
 def test_pybullet_solver_settings_are_refused_with_mujoco(path: str, value: object) -> None:
     """MuJoCo solves its contacts with Newton's method: the PyBullet-only settings are an error
@@ -43,6 +45,22 @@ def test_pybullet_solver_settings_are_refused_with_mujoco(path: str, value: obje
     with pytest.raises(ParameterError) as exc:
         WalkSettings().replace({"engine": "mujoco", path: value})
     assert exc.value.name == path
+
+
+@pytest.mark.parametrize("engine", sorted(ENGINE_DEFAULTS))
+def test_engine_defaults_fill_in_and_follow_the_engine(engine: str) -> None:
+    """A default walk of each engine holds that engine's ENGINE_DEFAULTS; switching the engine
+    moves the defaults along and keeps what the caller set."""
+    other = next(e for e in ENGINE_DEFAULTS if e != engine)
+    s = WalkSettings(engine=engine)
+    assert {p: s.get(p) for p in ENGINE_DEFAULTS[engine]} == ENGINE_DEFAULTS[engine]
+    assert s.changes() == ({} if engine == "pybullet" else {"engine": engine})
+    moved = s.replace({"engine": other})
+    assert moved == WalkSettings(engine=other)
+    kept = s.replace({"engine": other, "timing.physics_dt": 0.002, "timing.ik_dt": 0.004})
+    assert kept.timing.physics_dt == 0.002
+    assert kept.servo.lock_upper_body == ENGINE_DEFAULTS[other]["servo.lock_upper_body"]
+    assert WalkSettings.from_dict(kept.to_dict()) == kept
 
 
 def _standing_forces(**changes: object) -> tuple[np.ndarray, float]:
@@ -57,13 +75,14 @@ def test_direct_solver_splits_the_weight_as_equally_compliant_pads() -> None:
     """Four rigid pads under a rigid foot are statically indeterminate: the weight and its centre
     of pressure fix three combinations of the four forces, not the fourth, the "twist"
     FL - FR - RL + RR. Equally compliant pads (what a CFM models) carry no twist; Dantzig's
-    method with a CFM finds that split, while 100 sweeps of PyBullet's iterative solver leave
-    newtons of it (the sensors read the same CoP, not the same forces)."""
-    forces, weight = _standing_forces(**{"contact.solver": "dantzig", "contact.cfm": 1e-5})
-    assert forces.sum() == pytest.approx(weight, rel=1e-4)
-    twist = forces[:, 0] - forces[:, 1] - forces[:, 2] + forces[:, 3]
-    assert np.abs(twist).max() < 0.01 * weight / 8
-    pgs, _ = _standing_forces()
+    method with a CFM (PyBullet's default here) finds that split, while 100 sweeps of PyBullet's
+    iterative solver leave newtons of it (the sensors read the same CoP, not the same forces)."""
+    for cfm in (1e-6, 1e-5):
+        forces, weight = _standing_forces(**{"contact.solver": "dantzig", "contact.cfm": cfm})
+        assert forces.sum() == pytest.approx(weight, rel=1e-4)
+        twist = forces[:, 0] - forces[:, 1] - forces[:, 2] + forces[:, 3]
+        assert np.abs(twist).max() < 0.01 * weight / 8
+    pgs, _ = _standing_forces(**{"contact.solver": "si", "contact.cfm": 0.0})
     assert np.abs(pgs[:, 0] - pgs[:, 1] - pgs[:, 2] + pgs[:, 3]).max() > 0.1 * weight / 8
 
 

@@ -5,6 +5,7 @@ import dataclasses
 import pytest
 
 from zmpbench.errors import ParameterError
+from zmpbench.sim.engine_defaults import PYBULLET_SEQUENTIAL_IMPULSE
 from zmpbench.sim.settings import FLAT_NAMES, Push, WalkSettings
 
 
@@ -21,7 +22,7 @@ def test_every_path_is_addressable_and_flat_names_map_to_one_path():
 
 def test_dict_round_trip_and_flat_equals_dotted():
     s = WalkSettings().replace(
-        {"swing.height": 0.03, "feedback.mode": "replan", "timing.control_dt": 0.002}
+        {"swing.height": 0.03, "feedback.mode": "replan", "timing.control_dt": 0.005}
     )
     s = s.replace(pushes=[{"start": 1.0, "duration": 0.1, "force": (5.0, 0.0, 0.0)}])
     assert WalkSettings.from_dict(s.to_dict()) == s
@@ -99,8 +100,13 @@ def test_webots_contact_is_odes_soft_constraint_as_spring_and_damper():
     assert h * k / (h * k + c) == pytest.approx(s.WEBOTS_SOFT_ERP)
     assert 1.0 / (h * k + c) == pytest.approx(s.WEBOTS_SOFT_CFM)
     assert (k, c) == pytest.approx((20_000.0, 500.0))
-    both = WalkSettings().replace({"contact.stiffness": k, "contact.damping": c})
+    both = WalkSettings().replace(
+        {"contact.stiffness": k, "contact.damping": c, **PYBULLET_SEQUENTIAL_IMPULSE}
+    )
     assert (both.contact.stiffness, both.contact.damping) == (k, c)
+    with pytest.raises(ParameterError) as err:  # the direct solver has no contact spring
+        WalkSettings().replace({"contact.stiffness": k, "contact.damping": c})
+    assert err.value.name == "contact.stiffness" and "contact.solver = 'si'" in str(err.value)
 
 
 @pytest.mark.parametrize("value", [-1, 1001, 2.5, "ten", None])

@@ -61,8 +61,8 @@ def test_ik_knots_match_per_step_ik():
     The largest difference is at lift-off, where the raised cosine's acceleration steps.
     """
     plan = short_plan(1)
-    coarse = WalkingController(plan, "convolution_sum", ik_dt=0.005)
-    fine = WalkingController(plan, "convolution_sum", ik_dt=0.001)
+    coarse = WalkingController(plan, "convolution_sum", ik_dt=0.005, physics_dt=0.001)
+    fine = WalkingController(plan, "convolution_sum", ik_dt=0.001, physics_dt=0.001)
     t = fine.knot_times[fine.knot_times <= coarse.end_time]
     q, _ = coarse.leg_targets(t)
     assert np.abs(q - fine.knot_q[: t.size]).max() < 1e-5

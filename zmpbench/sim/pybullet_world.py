@@ -66,6 +66,9 @@ class PyBulletWorld(PyBulletSensing, World):
         solver, cfm: the constraint solver (``"si"``, PyBullet's sequential impulse, or
             ``"dantzig"``, Bullet's direct MLCP solver) and its global constraint-force mixing
             (:mod:`.pybullet_solver`).
+        friction_anchor: Bullet's friction anchor on the links that touch the ground: a resting
+            contact keeps its first point, so static friction holds the foot where it landed
+            instead of letting it creep at the velocity level (``contact.friction_anchor``).
     """
 
     def __init__(
@@ -86,6 +89,7 @@ class PyBulletWorld(PyBulletSensing, World):
         locked_joints: Mapping[str, float] | None = None,
         solver: str = "si",
         cfm: float = 0.0,
+        friction_anchor: bool = False,
     ) -> None:
         from zmpbench.robots import Robot
         from zmpbench.sim.settings import SERVO_MODELS, SOLES, WEBOTS_MOTOR_P
@@ -122,6 +126,7 @@ class PyBulletWorld(PyBulletSensing, World):
         self.locked = check_locked(locked_joints, robot)
         self.max_torque = float(robot.max_torque)
         self.max_velocity = float(robot.max_velocity)
+        friction_anchor = boolean("friction_anchor", friction_anchor, ParameterError)
         if boolean("gui", gui, ParameterError):
             from zmpbench.sim.display import require_gui
 
@@ -176,6 +181,8 @@ class PyBulletWorld(PyBulletSensing, World):
                 c.setCollisionFilterGroupMask(self.body, j, 0, 0)
         for j in self.ground_links:
             c.changeDynamics(self.body, j, lateralFriction=lateral_friction)
+            if friction_anchor:
+                c.changeDynamics(self.body, j, frictionAnchor=1)
             if contact_stiffness is not None:
                 c.changeDynamics(
                     self.body, j, contactStiffness=contact_stiffness,
@@ -249,6 +256,7 @@ class PyBulletWorld(PyBulletSensing, World):
             locked_joints=locked,
             solver=settings.contact.solver,
             cfm=settings.contact.cfm,
+            friction_anchor=settings.contact.friction_anchor,
         )
 
     # -- the World interface -------------------------------------------------------------------

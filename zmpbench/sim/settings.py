@@ -38,11 +38,10 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from zmpbench.errors import ParameterError
+from zmpbench.sim.engine_defaults import ENGINE_DEFAULT, ENGINE_DEFAULTS, is_engine_default
 from zmpbench.sim.settings_disturbances import DisturbanceSettings, Push  # noqa: F401
 from zmpbench.sim.settings_parts import (  # noqa: F401  (re-exported)
     DEFAULT_NOSLIP_ITERATIONS,
-    DEFAULT_PYBULLET_CFM,
-    DEFAULT_PYBULLET_SOLVER,
     DEFAULT_SERVO_BANDWIDTH,
     ENGINES,
     ESTIMATORS,
@@ -86,11 +85,12 @@ _PARTS: dict[str, type] = {
 
 
 #: Contact settings only one engine has: name -> (that engine, the default every other engine
-#: must keep).
+#: must keep; None: the other engine's own default of ENGINE_DEFAULTS).
 _ENGINE_ONLY: dict[str, tuple[str, Any]] = {
     "noslip_iterations": ("mujoco", DEFAULT_NOSLIP_ITERATIONS),
-    "solver": ("pybullet", DEFAULT_PYBULLET_SOLVER),
-    "cfm": ("pybullet", DEFAULT_PYBULLET_CFM),
+    "solver": ("pybullet", None),
+    "cfm": ("pybullet", None),
+    "friction_anchor": ("pybullet", None),
 }
 _ENGINE_TITLES = {"pybullet": "PyBullet", "mujoco": "MuJoCo"}
 
@@ -134,13 +134,34 @@ class WalkSettings:
         if not isinstance(self.robot, str) or not self.robot:
             raise ParameterError("robot", self.robot, "a registered robot name")
         _choice("engine", self.engine, ENGINES)
+        self._fill_engine_defaults()
         for name, (engine, default) in _ENGINE_ONLY.items():
             value = getattr(self.contact, name)
+            if default is None:
+                default = ENGINE_DEFAULTS[self.engine][f"contact.{name}"]
             if self.engine != engine and value != default:
                 raise ParameterError(
                     f"contact.{name}", value,
                     f"{default!r} (the default) with engine != {engine!r} ({_ENGINE_TITLES[engine]} only)",
                 )  # fmt: skip
+        if self.engine == "pybullet" and self.contact.solver == "dantzig":
+            if self.contact.stiffness is not None:
+                raise ParameterError(
+                    "contact.stiffness", self.contact.stiffness,
+                    "None with contact.solver = 'dantzig' (Bullet's direct solver ignores contact "
+                    "springs and solves the contact as rigid; set contact.solver = 'si', "
+                    "contact.cfm = 0 and contact.friction_anchor = False for a compliant contact)",
+                )  # fmt: skip
+
+    def _fill_engine_defaults(self) -> None:
+        """Every field left at ENGINE_DEFAULT gets its engine's value (validated again)."""
+        fills: dict[str, dict[str, Any]] = {}
+        for path, value in ENGINE_DEFAULTS[self.engine].items():
+            head, _, name = path.partition(".")
+            if is_engine_default(getattr(getattr(self, head), name)):
+                fills.setdefault(head, {})[name] = value
+        for head, values in fills.items():
+            object.__setattr__(self, head, dataclasses.replace(getattr(self, head), **values))
 
     # -- dotted paths ------------------------------------------------------------------------
     @classmethod
@@ -172,8 +193,11 @@ class WalkSettings:
     def changes(self) -> dict[str, Any]:
         """The settings that differ from the defaults, by dotted path (what a run's key and
         identity columns record, so that adding a setting changes no existing key)."""
-        default = WalkSettings()
-        return {p: self.get(p) for p in self.paths() if self.get(p) != default.get(p)}
+        default = _default(self.engine)
+        return {
+            p: self.get(p) for p in self.paths()
+            if self.get(p) != default.get(p) or (p == "engine" and self.engine != "pybullet")
+        }  # fmt: skip
 
     def get(self, path: str) -> Any:
         """The value at a dotted (or flat, :data:`FLAT_NAMES`) path."""
@@ -199,6 +223,14 @@ class WalkSettings:
                 nested.setdefault(head, {})[tail] = value
             else:
                 nested[head] = value
+        engine = nested.get("engine", self.engine)
+        if isinstance(engine, str) and engine != self.engine and engine in ENGINE_DEFAULTS:
+            # the old engine's defaults that were not set here follow the engine
+            for path, old in ENGINE_DEFAULTS[self.engine].items():
+                head, _, tail = path.partition(".")
+                given = nested.get(head, {})
+                if isinstance(given, Mapping) and tail not in given and self.get(path) == old:
+                    nested.setdefault(head, {})[tail] = ENGINE_DEFAULT
         try:
             return dataclasses.replace(self, **self._parts(nested))
         except ParameterError as exc:
@@ -272,6 +304,12 @@ FLAT_NAMES: dict[str, str] = {
     "sensor_noise_n": "disturbances.sensor_noise_n",
     "seed": "disturbances.seed",
 }
+
+
+@functools.cache
+def _default(engine: str) -> WalkSettings:
+    """The default settings of ``engine`` (made once per engine)."""
+    return WalkSettings(engine=engine)
 
 
 @functools.cache

@@ -12,6 +12,7 @@ from typing import Any
 from zmpbench.checks import boolean, finite_vector, integer
 from zmpbench.checks import in_range as _in_range
 from zmpbench.errors import ParameterError
+from zmpbench.sim.engine_defaults import ENGINE_DEFAULT, is_engine_default
 
 #: Transfer shapes of :func:`zmpbench.zmp_reference`.
 REFERENCE_SHAPES = ("switch", "linear", "cosine", "quintic")
@@ -28,11 +29,10 @@ SOLES = ("pads", "box")
 SERVO_MODELS = ("stiff", "webots")
 #: MuJoCo's no-slip iterations by default (``contact.noslip_iterations``).
 DEFAULT_NOSLIP_ITERATIONS = 10
-#: PyBullet's constraint solvers (``contact.solver``: :mod:`zmpbench.sim.pybullet_solver`) and the
-#: defaults of the solver and of its constraint-force mixing (``contact.cfm``).
+#: PyBullet's constraint solvers (``contact.solver``: :mod:`zmpbench.sim.pybullet_solver`); the
+#: solver's default and its constraint-force mixing's (``contact.cfm``) are the engine's
+#: (:data:`~zmpbench.sim.engine_defaults.ENGINE_DEFAULTS`).
 PYBULLET_SOLVERS = ("si", "dantzig")
-DEFAULT_PYBULLET_SOLVER = "si"
-DEFAULT_PYBULLET_CFM = 0.0
 #: Largest accepted ``contact.cfm``: with Dantzig at 1e-4 the fig9 walk's jerk is already 78 %
 #: above the converged value (``docs/simulation.md``).
 MAX_PYBULLET_CFM = 1e-2
@@ -83,7 +83,8 @@ class TimingSettings:
 
     Attributes:
         generator_dt: the generator's sampling period (paper: 0.05), in [physics_dt, 1].
-        physics_dt: the physics step, in [1e-5, 0.01].
+        physics_dt: the physics step, in [1e-5, 0.01]; by default the engine's
+            (:data:`~zmpbench.sim.engine_defaults.ENGINE_DEFAULTS`: PyBullet 2.5 ms, MuJoCo 1 ms).
         control_dt: the control loop's period (sense, plan, stabilize, act), a whole multiple of
             ``physics_dt``; servo targets are held between ticks. Default: every physics step.
         ik_dt: the IK period, a whole multiple of ``physics_dt``; joint targets are splined
@@ -93,13 +94,15 @@ class TimingSettings:
     """
 
     generator_dt: float = 0.05
-    physics_dt: float = 0.001
+    physics_dt: float = ENGINE_DEFAULT  # type: ignore[assignment]
     control_dt: float | None = None
     ik_dt: float = 0.005
     settle_time: float = 0.0
     max_time: float | None = None
 
     def __post_init__(self) -> None:
+        if is_engine_default(self.physics_dt):
+            return  # checked once WalkSettings has filled in the engine's step
         pdt = in_range("timing.physics_dt", self.physics_dt, 1e-5, 0.01)
         gdt = in_range("timing.generator_dt", self.generator_dt, 0.0, 1.0, low_open=True)
         if gdt < pdt:
@@ -245,18 +248,20 @@ class ServoSettings:
         lock_upper_body: load the joints that are not the legs' (arms, head, waist: a walk holds
             them at their initial angles) as fixed joints at those angles, on either engine:
             fewer servos for the solver (and on MuJoCo fewer degrees of freedom), the same masses
-            and the same pose (:mod:`zmpbench.sim.joint_lock`).
+            and the same pose (:mod:`zmpbench.sim.joint_lock`). By default the engine's
+            (PyBullet True, MuJoCo False).
     """
 
     model: str = "stiff"
     bandwidth: float = DEFAULT_SERVO_BANDWIDTH
     velocity_gain: float = 1.0
     position_gain: float | None = None
-    lock_upper_body: bool = False
+    lock_upper_body: bool = ENGINE_DEFAULT  # type: ignore[assignment]
 
     def __post_init__(self) -> None:
         _choice("servo.model", self.model, SERVO_MODELS)
-        boolean("servo.lock_upper_body", self.lock_upper_body, ParameterError)
+        if not is_engine_default(self.lock_upper_body):
+            boolean("servo.lock_upper_body", self.lock_upper_body, ParameterError)
         if self.position_gain is not None:
             object.__setattr__(
                 self, "position_gain",
@@ -284,21 +289,27 @@ class ContactSettings:
             :data:`WEBOTS_CONTACT_STIFFNESS` and :data:`WEBOTS_CONTACT_DAMPING`; set both or
             neither.
         lateral_friction: Coulomb friction of the ground and the pads, in (0, 10].
-        solver_iterations: the engine's constraint-solver iterations, in [1, 10000].
+        solver_iterations: the engine's constraint-solver iterations, in [1, 10000] (with
+            PyBullet's direct solver: those of its fallback).
         noslip_iterations: MuJoCo's no-slip solver iterations after the main solve, in
             [0, 1000] (MuJoCo only: PyBullet has none, and another value than the default is an
             error there). The default 10 holds the stance foot on a 15° slope, where the soft
             friction constraint alone lets it creep until the robot falls; 0 saves about 10 us
             per step (``docs/simulation.md``).
-        solver: PyBullet's constraint solver, ``"si"`` (its sequential impulse, iterated
-            ``solver_iterations`` times) or ``"dantzig"`` (Bullet's direct MLCP solver, exact at
-            each step; ``solver_iterations`` are then its fallback's). Dantzig is for flat
-            ground: on a 15° slope it lets the stance foot rock (0.5° against 0.04° converged).
-            PyBullet only: another value than the default is an error with MuJoCo (Newton's
-            method).
-        cfm: PyBullet's global constraint-force mixing, in [0, 0.01] (0: none, PyBullet's
-            default); the direct solver needs a little (``docs/simulation.md``). PyBullet only,
-            as ``solver``.
+        solver: PyBullet's constraint solver, ``"dantzig"`` (Bullet's direct MLCP solver, exact
+            at each step; the default) or ``"si"`` (its sequential impulse, iterated
+            ``solver_iterations`` times: 100 leave it unconverged, ``docs/simulation.md``).
+            Dantzig's problem is singular with the eight rigid pad contacts and needs ``cfm``;
+            without ``friction_anchor`` the mixing lets the stance foot rock on a 15° slope
+            (0.5° against 0.04° converged). PyBullet only: another value than ``"si"`` is an
+            error with MuJoCo (Newton's method).
+        cfm: PyBullet's global constraint-force mixing, in [0, 0.01] (PyBullet's default here
+            1e-6; 0: none, Bullet's own default). PyBullet only: another value than 0 is an error
+            with MuJoCo.
+        friction_anchor: PyBullet's friction anchor on the feet (True, PyBullet's default here: a
+            resting contact keeps the point where it began, so static friction holds the foot
+            where it landed instead of letting it creep). PyBullet only: True is an error with
+            MuJoCo.
     """
 
     sole: str = "pads"
@@ -307,13 +318,17 @@ class ContactSettings:
     lateral_friction: float = 1.0
     solver_iterations: int = 100
     noslip_iterations: int = DEFAULT_NOSLIP_ITERATIONS
-    solver: str = DEFAULT_PYBULLET_SOLVER
-    cfm: float = DEFAULT_PYBULLET_CFM
+    solver: str = ENGINE_DEFAULT  # type: ignore[assignment]
+    cfm: float = ENGINE_DEFAULT  # type: ignore[assignment]
+    friction_anchor: bool = ENGINE_DEFAULT  # type: ignore[assignment]
 
     def __post_init__(self) -> None:
         _choice("contact.sole", self.sole, SOLES)
-        _choice("contact.solver", self.solver, PYBULLET_SOLVERS)
-        object.__setattr__(self, "cfm", in_range("contact.cfm", self.cfm, 0.0, MAX_PYBULLET_CFM))
+        if not is_engine_default(self.solver):
+            _choice("contact.solver", self.solver, PYBULLET_SOLVERS)
+        if not is_engine_default(self.cfm):
+            cfm = in_range("contact.cfm", self.cfm, 0.0, MAX_PYBULLET_CFM)
+            object.__setattr__(self, "cfm", cfm)
         if (self.stiffness is None) != (self.damping is None):
             raise ParameterError(
                 "contact.stiffness",
@@ -331,6 +346,10 @@ class ContactSettings:
             in_range("contact.lateral_friction", self.lateral_friction, 0.0, 10.0, low_open=True),
         )  # fmt: skip
         integer("contact.solver_iterations", self.solver_iterations, 1, 10000, ParameterError)
+        if not is_engine_default(self.friction_anchor) and not isinstance(
+            self.friction_anchor, bool
+        ):
+            raise ParameterError("contact.friction_anchor", self.friction_anchor, "True or False")
         integer("contact.noslip_iterations", self.noslip_iterations, 0, 1000, ParameterError)
 
 

@@ -51,6 +51,7 @@ import numpy as np
 from zmpbench.errors import ParameterError
 from zmpbench.robots.hoap2.kinematics import decompose_zxy, rot_x, rot_y, rot_z
 from zmpbench.robots.hoap2.params import JOINT_NAMES
+from zmpbench.sim.engine_defaults import PYBULLET_SEQUENTIAL_IMPULSE
 from zmpbench.sim.settings import WEBOTS_CONTACT_DAMPING, WEBOTS_CONTACT_STIFFNESS, WalkSettings
 
 RELATIVE_CSV = Path("robots/hoap2/recorded/walk_100hz.csv")
@@ -61,7 +62,9 @@ ROWS_PER_COMMAND = 5  # 50 ms control step of the Webots controller
 WEBOTS_WAIT_S = 2.5
 START_POSES = ("webots", "first_row")
 #: The replay's combinations (``--all``): name -> settings changes. "webots" contact is the ODE
-#: soft constraint of the HOAP-2 world (20 kN/m, 500 N s/m per contact point).
+#: soft constraint of the HOAP-2 world (20 kN/m, 500 N s/m per contact point), on PyBullet's
+#: sequential-impulse solver (the direct solver has no contact spring). Every joint is servoed:
+#: the recording moves the arms too.
 COMBINATIONS: dict[str, dict[str, Any]] = {}
 for _sole in ("pads", "box"):
     for _contact in ("rigid", "webots"):
@@ -71,6 +74,8 @@ for _sole in ("pads", "box"):
                 "contact.stiffness": None if _contact == "rigid" else WEBOTS_CONTACT_STIFFNESS,
                 "contact.damping": None if _contact == "rigid" else WEBOTS_CONTACT_DAMPING,
                 "servo.model": _servo,
+                "servo.lock_upper_body": False,
+                **({} if _contact == "rigid" else PYBULLET_SEQUENTIAL_IMPULSE),
             }
 #: The combination whose every contact and servo figure is Webots'.
 WEBOTS_COMBINATION = "box/webots/webots"
@@ -229,20 +234,23 @@ def replay(
 
     Args:
         csv: CSV path (default: see :func:`find_recorded_walk`).
-        settings: the world's settings (default ``WalkSettings()``: pads, rigid contact, stiff
-            servo, 1 kHz); ``timing.physics_dt`` must divide the 50 ms control step.
+        settings: the world's settings (default: the engine's defaults with every joint servoed,
+            ``servo.lock_upper_body`` False, as the recording moves the arms);
+            ``timing.physics_dt`` must divide the 50 ms control step.
         wait: standing time (s) before the first command (Webots: 2.5).
         start: the pose of that wait, one of :data:`START_POSES` (module docstring).
         verbose: print the summary.
 
     Raises:
         RecordedWalkNotFoundError: the CSV is not found.
-        ParameterError: a bad ``wait``, ``start`` or a physics step that does not divide 50 ms.
+        ParameterError: a bad ``wait``, ``start``, a physics step that does not divide 50 ms,
+            or a locked upper body.
     """
     from zmpbench.robots import get_robot
     from zmpbench.sim.engines import make_world
 
-    settings = WalkSettings() if settings is None else settings
+    if settings is None:
+        settings = WalkSettings().replace({"servo.lock_upper_body": False})
     if not isinstance(settings, WalkSettings):
         raise ParameterError("settings", type(settings).__name__, "a WalkSettings")
     if start not in START_POSES:
@@ -253,6 +261,10 @@ def replay(
     steps_per_cmd = round(ROWS_PER_COMMAND / CSV_RATE_HZ / dt)
     if abs(steps_per_cmd * dt - ROWS_PER_COMMAND / CSV_RATE_HZ) > 1e-9:
         raise ParameterError("timing.physics_dt", dt, "a divisor of the 50 ms control step")
+    if settings.servo.lock_upper_body:
+        raise ParameterError(
+            "servo.lock_upper_body", True, "False: the recorded walk moves every joint"
+        )
     sample_every = max(1, round(1.0 / CSV_RATE_HZ / dt))
     path = _require_csv(csv)
     walk = load_walk(path)
