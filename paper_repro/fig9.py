@@ -3,7 +3,7 @@
 Run ``python -m paper_repro.fig9 [--generator NAME] [--out DIR]``; writes ``fig9.png``, ``.svg``
 and ``.json``. The walk is the paper's (:func:`zmpbench.sim.paper_plan`: 10 steps of 0.1 m in 1.5 s,
 generator period 50 ms, DSPs from the 20 m/s^3 jerk bound) on the PyBullet HOAP-2
-(:func:`zmpbench.sim.simulate_walk`, 1 kHz physics). The jerk is that of the CoM measured from the
+(:func:`zmpbench.sim.simulate_walk`, the engine's default physics step). The jerk is that of the CoM measured from the
 links' states, by the stated filter (:mod:`zmpbench.sim.signals`); the JSON says whether the
 paper's claims hold (:func:`analysis.walk_metrics.walk_summary`).
 """
@@ -72,9 +72,11 @@ def main(argv: Sequence[str] | None = None) -> list[Path]:
             traj.com[:, 0],
             color="0.6",
             lw=2.2,
-            label=f"planned CoM ({res.generator}, 50 ms samples)",
+            label=f"planned CoM ({res.generator}, {1000 * res.generator_dt:g} ms samples)",
         )
-        ax.plot(t, res.com[:, 0], color="C0", lw=1.0, label="measured CoM (PyBullet, 1 kHz)")
+        engine = {"pybullet": "PyBullet", "mujoco": "MuJoCo"}[res.settings.engine]
+        measured = f"measured CoM ({engine}, {1.0 / res.physics_dt:g} Hz)"
+        ax.plot(t, res.com[:, 0], color="C0", lw=1.0, label=measured)
         ax.set_ylabel("$x_{com}$ [m]")
         ax.legend(loc="upper left")
         ax = axes[1]
