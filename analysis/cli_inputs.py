@@ -41,7 +41,10 @@ PLAN_OPTIONS = {
     "--final-rest": ("final_rest", "standing after the walk [s] (default 1)"),
 }
 SIM_OPTIONS = {
-    "--physics-dt": ("physics_dt", "PyBullet step [s] (default 0.001)"),
+    "--physics-dt": (
+        "physics_dt",
+        "physics step [s] (default: the engine's, PyBullet 0.0025, MuJoCo 0.001)",
+    ),
     "--swing-height": ("swing_height", "swing-foot clearance [m] (default 0.02)"),
     "--sensor-noise": ("sensor_noise_n", "force-sensor noise std [N], seeded (default 0)"),
 }

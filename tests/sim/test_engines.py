@@ -29,6 +29,23 @@ def test_every_engine_setting_has_a_world():
     assert set(ENGINES) == set(SETTING_ENGINES)
 
 
+def test_every_engine_has_the_same_engine_dependent_defaults():
+    """One column of ENGINE_DEFAULTS per engine, over the same settings, each of them a field
+    left to the engine (so no default is written twice)."""
+    import dataclasses
+
+    from zmpbench.sim.engine_defaults import ENGINE_DEFAULTS, is_engine_default
+
+    assert set(ENGINE_DEFAULTS) == set(SETTING_ENGINES)
+    paths = {frozenset(v) for v in ENGINE_DEFAULTS.values()}
+    assert len(paths) == 1
+    for path in next(iter(paths)):
+        head, _, name = path.partition(".")
+        part = type(getattr(WalkSettings(), head))
+        (f,) = [f for f in dataclasses.fields(part) if f.name == name]
+        assert is_engine_default(f.default), path
+
+
 @pytest.mark.parametrize("engine", SETTING_ENGINES)
 def test_standing_sensor_zmp_is_the_com_projection(engine):
     """On each engine, the robot standing still for 2 s: the eight-sensor ZMP is the CoM's

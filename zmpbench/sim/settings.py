@@ -26,6 +26,11 @@ nested or dotted mapping and :meth:`WalkSettings.to_dict` writes the nested one.
 names of earlier versions (``swing_height``, ``solver_iterations``, ...) are listed in
 :data:`FLAT_NAMES` and still accepted by ``simulate_walk``, ``WalkingController`` and parameter
 files; they map to exactly one dotted path each.
+
+A few defaults depend on the engine (the physics step, the contact solver, the upper-body lock):
+they are listed once in :data:`zmpbench.sim.engine_defaults.ENGINE_DEFAULTS` and filled in for the
+walk's engine, so ``WalkSettings().timing.physics_dt`` is PyBullet's 2.5 ms and
+``WalkSettings(engine="mujoco").timing.physics_dt`` MuJoCo's 1 ms.
 """
 
 from __future__ import annotations
@@ -192,7 +197,8 @@ class WalkSettings:
 
     def changes(self) -> dict[str, Any]:
         """The settings that differ from the defaults, by dotted path (what a run's key and
-        identity columns record, so that adding a setting changes no existing key)."""
+        identity columns record, so that adding a setting changes no existing key): from the
+        defaults of the walk's engine, and ``engine`` itself when it is not PyBullet."""
         default = _default(self.engine)
         return {
             p: self.get(p) for p in self.paths()
