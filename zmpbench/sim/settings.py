@@ -44,7 +44,9 @@ from typing import Any
 
 from zmpbench.errors import ParameterError
 from zmpbench.sim.engine_defaults import ENGINE_DEFAULT, ENGINE_DEFAULTS, is_engine_default
+from zmpbench.sim.settings_contact import ContactSettings
 from zmpbench.sim.settings_disturbances import DisturbanceSettings, Push  # noqa: F401
+from zmpbench.sim.settings_options import servo_gain, split_flat, with_options
 from zmpbench.sim.settings_parts import (  # noqa: F401  (re-exported)
     DEFAULT_NOSLIP_ITERATIONS,
     DEFAULT_SERVO_BANDWIDTH,
@@ -66,7 +68,6 @@ from zmpbench.sim.settings_parts import (  # noqa: F401  (re-exported)
     WEBOTS_SOFT_ERP,
     WEBOTS_STEP_S,
     ComHeightSettings,
-    ContactSettings,
     FallCriteria,
     FeedbackSettings,
     ServoSettings,
@@ -351,44 +352,6 @@ def _plain(value: Any) -> Any:
     if isinstance(value, float) and not math.isfinite(value):
         return None
     return value
-
-
-def with_options(
-    settings: WalkSettings | None, options: Mapping[str, Any], label: str = "{name}"
-) -> WalkSettings:
-    """``settings`` (default :class:`WalkSettings()`) with ``options`` applied, by flat name or
-    dotted path; an option that is no setting is a :class:`ParameterError` named by ``label``
-    (``"{name}"`` replaced by the option's name)."""
-    if settings is None:
-        settings = WalkSettings()
-    elif not isinstance(settings, WalkSettings):
-        raise ParameterError("settings", type(settings).__name__, "a WalkSettings")
-    changes, unknown = split_flat(options)
-    if unknown:
-        name = sorted(unknown)[0]
-        raise ParameterError(
-            label.format(name=repr(name) if "[" in label else name), unknown[name],
-            "a walk setting: a dotted path of WalkSettings.paths() or a flat name of FLAT_NAMES",
-        )  # fmt: skip
-    return settings.replace(changes) if changes else settings
-
-
-def split_flat(options: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
-    """``options`` split into (settings changes by flat name or dotted path, the rest)."""
-    changes, rest = {}, {}
-    for key, value in options.items():
-        if FLAT_NAMES.get(key, key) in WalkSettings.paths():
-            changes[key] = value  # resolved by replace(), which names it as given
-        else:
-            rest[key] = value
-    return changes, rest
-
-
-def servo_gain(settings: WalkSettings) -> float:
-    """PyBullet's position gain of the servos: ``bandwidth * physics_dt`` unless set."""
-    if settings.servo.position_gain is not None:
-        return settings.servo.position_gain
-    return settings.servo.bandwidth * settings.timing.physics_dt
 
 
 __all__ = [
