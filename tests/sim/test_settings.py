@@ -43,6 +43,8 @@ def test_dict_round_trip_and_flat_equals_dotted():
         ("com_height.height", 0.0), ("com_height.pelvis_mode", "free"),
         ("servo.bandwidth", 0.0), ("contact.solver_iterations", 0),
         ("contact.solver_iterations", 2.5), ("contact.lateral_friction", float("nan")),
+        ("contact.friction_anchor", "yes"), ("contact.friction_anchor", 1), ("contact.cfm", 0.1),
+        ("contact.solver", "lemke"),
         ("feedback.mode", "closed"), ("feedback.estimator", "oracle"),
         ("feedback.ik_limits", "clip"), ("feedback.ik_limits", None),
         ("disturbances.sensor_noise_n", -1.0), ("disturbances.seed", -1),
