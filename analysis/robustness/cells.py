@@ -81,8 +81,9 @@ class StudyConfig:
         bracket: (low, high) of the search [N s]. rel_tol, abs_tol: its tolerance.
         search: ``"guided"`` (from ``guess_factor`` x the cell's impulsive bound, galloping by
             ``gallop_ratio``) or ``"bisection"`` (plain); :mod:`analysis.robustness.bisection`.
-        duration: of each push [s]. engine: the physics engine. stabilizer: the stabilizer of
-            mode ``"stabilizer"``. n_steps: steps of the flat walk.
+        duration: of each push [s]. engine: the physics engine (PyBullet by default, the faster
+            for the full table and the one that keeps the paper's claims, ``docs/robustness.md``).
+            stabilizer: the stabilizer of mode ``"stabilizer"``. n_steps: steps of the flat walk.
         random: the random disturbance sets, or None.
         generator_params: ``(generator, ((name, value), ...))`` pairs: parameters a generator
             of the study is built with (default: none, each generator's defaults), e.g.
@@ -102,7 +103,7 @@ class StudyConfig:
     guess_factor: float = GUESS_FACTOR
     gallop_ratio: float = GALLOP_RATIO
     duration: float = 0.1
-    engine: str = "mujoco"
+    engine: str = "pybullet"
     stabilizer: str = "com_zmp"
     n_steps: int = 6
     random: RandomSets | None = field(default_factory=RandomSets)
@@ -257,7 +258,7 @@ def _generator_params(config: StudyConfig) -> tuple[tuple[str, tuple[tuple[str, 
     return tuple(out)
 
 
-#: ``ci``: a few cells, cheap enough for a test (MuJoCo, standing, 2 directions, no random
+#: ``ci``: a few cells, cheap enough for a test (PyBullet, standing, 2 directions, no random
 #: sets); ``full``: the issue's table (4 generators, their modes, standing and 3 terrains,
 #: 4 phases, 8 directions) and 3 seeds x 8 random walks on flat ground.
 PRESETS: dict[str, StudyConfig] = {
