@@ -36,10 +36,11 @@ import time
 import warnings
 from pathlib import Path
 
-from zmpbench.sim.engine_defaults import PYBULLET_SEQUENTIAL_IMPULSE
+from zmpbench.sim.engine_defaults import PYBULLET_EARLIER_DEFAULT, PYBULLET_SEQUENTIAL_IMPULSE
 
 OUT = Path(__file__).resolve().parent / "results"
 SI = PYBULLET_SEQUENTIAL_IMPULSE
+EARLIER = PYBULLET_EARLIER_DEFAULT  # SI, 1 ms, every joint servoed
 COMPLIANT = {**SI, "contact.stiffness": 20000.0, "contact.damping": 500.0}
 LOCK = {"servo.lock_upper_body": True}
 UNLOCK = {"servo.lock_upper_body": False}
@@ -58,9 +59,9 @@ DEFAULT = "si 100 it, 1 ms (the earlier default)"
 CONVERGED = "si 1000 it, 1 ms (converged)"
 #: name -> (changes to the default settings, run in the first process only)
 ROWS: dict[str, tuple[dict, bool]] = {
-    DEFAULT: ({**SI, **UNLOCK, **MS1}, False),
-    CONVERGED: ({**SI, **UNLOCK, **MS1, "contact.solver_iterations": 1000}, True),
-    "si 400 it, 1 ms": ({**SI, **UNLOCK, **MS1, "contact.solver_iterations": 400}, True),
+    DEFAULT: (EARLIER, False),
+    CONVERGED: ({**EARLIER, "contact.solver_iterations": 1000}, True),
+    "si 400 it, 1 ms": ({**EARLIER, "contact.solver_iterations": 400}, True),
     "si 100 it, 1 ms, lock": ({**SI, **LOCK, **MS1}, False),
     "si 80 it, 1 ms, lock": ({**SI, **LOCK, **MS1, "contact.solver_iterations": 80}, False),
     "si 200 it, 1 ms, lock": ({**SI, **LOCK, **MS1, "contact.solver_iterations": 200}, False),

@@ -53,7 +53,7 @@ import pybullet
 
 from zmpbench.sim import paper_plan, simulate_walk
 from zmpbench.sim.controller import WalkingController
-from zmpbench.sim.engine_defaults import PYBULLET_SEQUENTIAL_IMPULSE
+from zmpbench.sim.engine_defaults import PYBULLET_EARLIER_DEFAULT
 from zmpbench.sim.pybullet_world import PyBulletWorld
 from zmpbench.sim.settings import (
     WEBOTS_CONTACT_DAMPING,
@@ -131,15 +131,10 @@ def table(title: str, m: dict[str, float]) -> list[str]:
 #: (label, settings changes) of the ``--engines`` table; soft = Webots' spring and damper, which
 #: PyBullet solves with its sequential-impulse solver (SI: its default before the direct one).
 _SOFT = {"contact.stiffness": WEBOTS_CONTACT_STIFFNESS, "contact.damping": WEBOTS_CONTACT_DAMPING}
-_SI_1MS = {
-    **PYBULLET_SEQUENTIAL_IMPULSE,
-    "timing.physics_dt": 0.001,
-    "servo.lock_upper_body": False,
-}
 ENGINE_ROWS: tuple[tuple[str, dict], ...] = (
     ("pybullet, pads, rigid, direct solver, 2.5 ms (default)", {}),
-    ("pybullet, pads, rigid, SI, 1 ms", _SI_1MS),
-    ("pybullet, box, Webots k/c, SI, 1 ms", {"contact.sole": "box", **_SOFT, **_SI_1MS}),
+    ("pybullet, pads, rigid, SI, 1 ms", PYBULLET_EARLIER_DEFAULT),
+    ("pybullet, box, Webots k/c, SI, 1 ms", {"contact.sole": "box", **_SOFT, **PYBULLET_EARLIER_DEFAULT}),
     ("mujoco, pads, stiff, 1 ms", {"engine": "mujoco"}),
     ("mujoco, box, stiff, 1 ms", {"engine": "mujoco", "contact.sole": "box"}),
     ("mujoco, pads, Webots k/c, 1 ms", {"engine": "mujoco", **_SOFT}),

@@ -20,6 +20,7 @@ import numpy as np
 from analysis.walk_metrics import measured_jerk, walk_summary
 from paper_repro._common import DEFAULT_OUT, RC, save_figure
 from zmpbench.sim import JerkFilter, WalkResult, paper_plan, simulate_walk
+from zmpbench.sim.settings import ENGINE_TITLES
 from zmpbench.sim.walk import PAPER_GENERATOR_DT_S
 
 NAME = "fig9"
@@ -74,7 +75,7 @@ def main(argv: Sequence[str] | None = None) -> list[Path]:
             lw=2.2,
             label=f"planned CoM ({res.generator}, {1000 * res.generator_dt:g} ms samples)",
         )
-        engine = {"pybullet": "PyBullet", "mujoco": "MuJoCo"}[res.settings.engine]
+        engine = ENGINE_TITLES[res.settings.engine]
         measured = f"measured CoM ({engine}, {1.0 / res.physics_dt:g} Hz)"
         ax.plot(t, res.com[:, 0], color="C0", lw=1.0, label=measured)
         ax.set_ylabel("$x_{com}$ [m]")

@@ -22,12 +22,12 @@ from zmpbench.robots.hoap2.replay import (
     webots_to_model,
 )
 from zmpbench.robots.hoap2.replay_report import support_extent
-from zmpbench.sim.engine_defaults import PYBULLET_SEQUENTIAL_IMPULSE
+from zmpbench.sim.engine_defaults import PYBULLET_EARLIER_DEFAULT
 from zmpbench.sim.settings import WalkSettings
 
 #: PyBullet's sequential-impulse contact at 1 kHz, on which the replay pins below were measured
 #: (the default before the direct solver, ``docs/simulation.md``).
-SEQUENTIAL_IMPULSE = {**PYBULLET_SEQUENTIAL_IMPULSE, "timing.physics_dt": 0.001}
+SEQUENTIAL_IMPULSE = PYBULLET_EARLIER_DEFAULT
 
 COLUMNS = (
     [f"{s}leg_joint_{k}" for s in "rl" for k in range(1, 7)]

@@ -27,6 +27,7 @@ ROBOT = get_robot("hoap2")
         ({"cfm": 0.1}, "cfm"),
         ({"cfm": float("nan")}, "cfm"),
         ({"solver_iterations": 0}, "solver_iterations"),
+        ({"friction_anchor": "yes"}, "friction_anchor"),
     ],
 )
 def test_bad_solver_options_are_typed_errors(kwargs: dict, name: str) -> None:

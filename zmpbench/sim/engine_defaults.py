@@ -27,19 +27,13 @@ from typing import Any
 
 
 class _EngineDefault:
-    """The marker of a setting left to the engine's default (a single value; compares equal to
-    any other marker, so a pickled part keeps its meaning)."""
+    """The marker of a setting left to the engine's default: one object, which pickling and
+    copying keep (``__reduce__`` names the module's :data:`ENGINE_DEFAULT`)."""
 
     __slots__ = ()
 
     def __repr__(self) -> str:
         return "ENGINE_DEFAULT"
-
-    def __eq__(self, other: object) -> bool:
-        return isinstance(other, _EngineDefault)
-
-    def __hash__(self) -> int:
-        return hash(_EngineDefault)
 
     def __reduce__(self) -> str:
         return "ENGINE_DEFAULT"
@@ -53,7 +47,24 @@ ENGINE_DEFAULT = _EngineDefault()
 PYBULLET_PHYSICS_DT = 0.0025
 PYBULLET_CFM = 1e-6
 
-#: engine -> dotted setting path -> that engine's default.
+#: PyBullet's sequential-impulse contact (its default before the direct solver): what a contact
+#: spring (``contact.stiffness``) needs, since Bullet's direct solver ignores the spring and
+#: solves the contact as rigid.
+PYBULLET_SEQUENTIAL_IMPULSE: dict[str, Any] = {
+    "contact.solver": "si",
+    "contact.cfm": 0.0,
+    "contact.friction_anchor": False,
+}
+#: PyBullet's earlier default as a whole: the sequential-impulse contact at 1 ms with every joint
+#: servoed (what the sections of ``docs/simulation.md`` measured before the direct solver used).
+PYBULLET_EARLIER_DEFAULT: dict[str, Any] = {
+    **PYBULLET_SEQUENTIAL_IMPULSE,
+    "timing.physics_dt": 0.001,
+    "servo.lock_upper_body": False,
+}
+
+#: engine -> dotted setting path -> that engine's default. MuJoCo keeps the PyBullet-only
+#: contact settings at the sequential-impulse contact's values (Bullet's own defaults).
 ENGINE_DEFAULTS: dict[str, dict[str, Any]] = {
     "pybullet": {
         "timing.physics_dt": PYBULLET_PHYSICS_DT,
@@ -65,20 +76,8 @@ ENGINE_DEFAULTS: dict[str, dict[str, Any]] = {
     "mujoco": {
         "timing.physics_dt": 0.001,
         "servo.lock_upper_body": False,
-        "contact.solver": "si",
-        "contact.cfm": 0.0,
-        "contact.friction_anchor": False,
+        **PYBULLET_SEQUENTIAL_IMPULSE,
     },
-}
-
-
-#: PyBullet's sequential-impulse contact (its default before the direct solver): what a contact
-#: spring (``contact.stiffness``) needs, since Bullet's direct solver ignores the spring and
-#: solves the contact as rigid.
-PYBULLET_SEQUENTIAL_IMPULSE: dict[str, Any] = {
-    "contact.solver": "si",
-    "contact.cfm": 0.0,
-    "contact.friction_anchor": False,
 }
 
 

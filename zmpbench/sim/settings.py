@@ -50,6 +50,7 @@ from zmpbench.sim.settings_options import servo_gain, split_flat, with_options
 from zmpbench.sim.settings_parts import (  # noqa: F401  (re-exported)
     DEFAULT_NOSLIP_ITERATIONS,
     DEFAULT_SERVO_BANDWIDTH,
+    ENGINE_TITLES,
     ENGINES,
     ESTIMATORS,
     FEEDBACK_MODES,
@@ -90,15 +91,15 @@ _PARTS: dict[str, type] = {
 }
 
 
-#: Contact settings only one engine has: name -> (that engine, the default every other engine
-#: must keep; None: the other engine's own default of ENGINE_DEFAULTS).
-_ENGINE_ONLY: dict[str, tuple[str, Any]] = {
-    "noslip_iterations": ("mujoco", DEFAULT_NOSLIP_ITERATIONS),
-    "solver": ("pybullet", None),
-    "cfm": ("pybullet", None),
-    "friction_anchor": ("pybullet", None),
+#: Contact settings only one engine has: name -> that engine. Every other engine must keep its
+#: own default of the setting (its ENGINE_DEFAULTS entry, else the field's default).
+_ENGINE_ONLY: dict[str, str] = {
+    "noslip_iterations": "mujoco",
+    "solver": "pybullet",
+    "cfm": "pybullet",
+    "friction_anchor": "pybullet",
 }
-_ENGINE_TITLES = {"pybullet": "PyBullet", "mujoco": "MuJoCo"}
+_CONTACT_FIELD_DEFAULTS = {f.name: f.default for f in dataclasses.fields(ContactSettings)}
 
 
 @dataclass(frozen=True)
@@ -141,14 +142,15 @@ class WalkSettings:
             raise ParameterError("robot", self.robot, "a registered robot name")
         _choice("engine", self.engine, ENGINES)
         self._fill_engine_defaults()
-        for name, (engine, default) in _ENGINE_ONLY.items():
+        for name, engine in _ENGINE_ONLY.items():
             value = getattr(self.contact, name)
-            if default is None:
-                default = ENGINE_DEFAULTS[self.engine][f"contact.{name}"]
+            default = ENGINE_DEFAULTS[self.engine].get(
+                f"contact.{name}", _CONTACT_FIELD_DEFAULTS[name]
+            )
             if self.engine != engine and value != default:
                 raise ParameterError(
                     f"contact.{name}", value,
-                    f"{default!r} (the default) with engine != {engine!r} ({_ENGINE_TITLES[engine]} only)",
+                    f"{default!r} (the default) with engine != {engine!r} ({ENGINE_TITLES[engine]} only)",
                 )  # fmt: skip
         if self.engine == "pybullet" and self.contact.solver == "dantzig":
             if self.contact.stiffness is not None:

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from zmpbench.checks import integer
+from zmpbench.checks import boolean, integer
 from zmpbench.errors import ParameterError
 from zmpbench.sim.engine_defaults import ENGINE_DEFAULT, is_engine_default
 from zmpbench.sim.settings_parts import (
@@ -89,8 +89,6 @@ class ContactSettings:
             in_range("contact.lateral_friction", self.lateral_friction, 0.0, 10.0, low_open=True),
         )  # fmt: skip
         integer("contact.solver_iterations", self.solver_iterations, 1, 10000, ParameterError)
-        if not is_engine_default(self.friction_anchor) and not isinstance(
-            self.friction_anchor, bool
-        ):
-            raise ParameterError("contact.friction_anchor", self.friction_anchor, "True or False")
+        if not is_engine_default(self.friction_anchor):
+            boolean("contact.friction_anchor", self.friction_anchor, ParameterError)
         integer("contact.noslip_iterations", self.noslip_iterations, 0, 1000, ParameterError)

@@ -23,6 +23,8 @@ ESTIMATORS = ("kinematic", "ground_truth")
 #: What a leg target past the leg's limits does (``feedback.ik_limits``).
 IK_LIMITS = ("stop", "clamp")
 ENGINES = ("pybullet", "mujoco")
+#: Each engine's name as written in prose and figures.
+ENGINE_TITLES = {"pybullet": "PyBullet", "mujoco": "MuJoCo"}
 #: Sole models (``contact.sole``): four rigid sensor pads, or a Webots-like box sole.
 SOLES = ("pads", "box")
 #: Servo models (``servo.model``): the stiff position servo, or Webots' motor (velocity-controlled
