@@ -114,11 +114,8 @@ class _DenseQP(PolygonQP):
         self.Grt[:, -1] += s.Gt
         self.Gu = s.Gu[:, None] if np.any(s.Gu) else None
         self.ub = np.empty(self.n_rows)
-        if self.fixed:  # bounds of sample j's polygon, and the free response on the rows
-            self.Bs = self.polyb[self.support]  # (samples + N m + 1, R)
-            S = len(self.offsets)
-            self.Mb = np.einsum("sc,ed->secd", s.Zx, self.dirs).reshape(S * R, 6)
-            self.S = S
+        if self.fixed:
+            self._fixed_tables(reference)
         self.G: np.ndarray | None = None
         self.last_idx: np.ndarray | None = None
         self.x_ws: np.ndarray | None = None
@@ -129,17 +126,42 @@ class _DenseQP(PolygonQP):
         self.P_arg: Any = sp.csc_matrix(self.P) if self.sparse else self.P
         self.G_arg: Any = None
 
+    def _fixed_tables(self, reference: ZmpReference) -> None:
+        """Fixed-direction rows: what a solve needs besides the state, per tick, and one matrix
+        for the state's part of the bounds and of the gradient.
+
+        A solve at ``k`` has ``ub = Bs[k + offsets] - Zx X . d`` and ``q = Gx X + Grt r``: the
+        first terms depend on ``k`` only and are tabled here for the ticks ``k = j m``
+        (:attr:`Bt`, :attr:`Qt`, one row per tick); the second are one product ``M @ X.ravel()``
+        (:attr:`M`, the (S R + 2N, 6) stack of both), so a tick costs one product and two sums.
+        """
+        s, N, R, m = self.s, self.N, self.R, self.s.m
+        S = len(self.offsets)
+        Bs = self.polyb[self.support]  # bounds of sample j's polygon, (samples + N m + 1, R)
+        Mb = np.einsum("sc,ed->secd", s.Zx, self.dirs).reshape(S * R, 6)  # d . Zx[s] X
+        Mq = np.zeros((2 * N, 6))  # Gx X in (U_x, U_y) order, X raveled (x, y per row)
+        Mq[:N, 0::2] = Mq[N:, 1::2] = s.Gx
+        self.M, self.SR, self.Bs = np.vstack([Mb, Mq]), S * R, Bs
+        zref = np.asarray(reference.zmp, dtype=float)
+        k = np.arange(0, len(zref), m)  # the ticks
+        self.Bt = Bs[k[:, None] + self.offsets].reshape(len(k), S * R)
+        zpad = np.vstack([zref, np.repeat(zref[-1:], N * m, axis=0)])
+        r = zpad[k[:, None] + np.arange(1, N + 1) * m]  # (ticks, N, 2): r of each tick
+        self.Qt = np.tensordot(r, self.Grt, axes=([1], [1])).reshape(len(k), 2 * N)  # (c, a)
+
     def solve(self, k: int, X: np.ndarray, u_prev: np.ndarray, r: np.ndarray) -> np.ndarray:
         """First jerk (x, y) at sample ``k`` from state X (3, 2), last jerk, reference r (N, 2)."""
         N, R = self.N, self.R
-        if self.fixed:  # = condensed_bounds, the products regrouped: (S R, 6) @ (6,)
-            free = (self.Mb @ X.ravel()).reshape(self.S, R)
-            # = Bs[k + offsets] - free, on two slices (offsets: the N MPC samples every m, then
-            # the fine samples 1..m-1) instead of a gathered copy; views made here, not kept: a
-            # copied walk (deepcopy) keeps no view of ub
-            ub, m = self.ub.reshape(-1, R), self.s.m
-            np.subtract(self.Bs[k + m : k + N * m + 1 : m], free[:N], out=ub[:N])
-            np.subtract(self.Bs[k + 1 : k + m], free[N:], out=ub[N:])
+        if self.fixed:  # = condensed_bounds and the gradient, from the tables
+            SR, m = self.SR, self.s.m
+            v = self.M @ X.ravel()
+            j, rem = divmod(k, m)
+            if rem == 0:  # a tick: both k-terms tabled
+                np.subtract(self.Bt[j], v[:SR], out=self.ub)
+                q = self.Qt[j] + v[SR:]
+            else:  # a restart between ticks
+                np.subtract(self.Bs[k + self.offsets].ravel(), v[:SR], out=self.ub)
+                q = (self.Grt @ r).ravel(order="F") + v[SR:]
             new_rows = self.G is None
             if new_rows:
                 self.G = self.condensed_rows(None)
@@ -150,12 +172,11 @@ class _DenseQP(PolygonQP):
             if new_rows:
                 self.G = self.condensed_rows(idx)
             self.last_idx = idx
+            q = (self.s.Gx @ X + self.Grt @ r).ravel(order="F")  # (U_x, U_y)
         if new_rows and self.daqp is None:
             self.G_arg = sp.csc_matrix(self.G) if self.sparse else self.G
-        g = self.s.Gx @ X + self.Grt @ r
         if self.Gu is not None:
-            g += self.Gu * u_prev
-        q = g.ravel(order="F")  # (U_x, U_y)
+            q += (self.Gu * u_prev).ravel(order="F")
         time = k * self.s.dt
         if self.daqp is not None:
             x, lam = self.daqp.solve(time, q, self.G if new_rows else None, self.ub, self.sense)

@@ -93,3 +93,45 @@ def test_vectorised_halfspaces_equal_the_reference_ones(paper):
         a0, b0 = polygon_halfspaces(v)
         np.testing.assert_array_equal(a, a0)
         np.testing.assert_array_equal(b, b0)
+
+
+@pytest.mark.parametrize("zmp_weight", [1e4, 100.0], ids=["default", "constrained"])
+def test_tabled_ticks_give_the_per_solve_bounds_and_gradient(paper, monkeypatch, zmp_weight):
+    """The dense QP tables the sample-only parts of each tick's bounds and gradient: what DAQP
+    is given at every tick equals the per-solve formulas (``condensed_bounds`` and
+    :func:`~generators.linear_mpc.problem.gradient`) from the tick's own state, to 1e-12 of the
+    numbers' scale; so does a restart between ticks, which uses no table."""
+    import generators.linear_mpc.dense as dense
+    from generators.linear_mpc.problem import gradient
+    from zmpbench import CoMState
+
+    seen = []
+    orig = dense.DaqpQP.solve
+
+    def spy(self, time, q, G, ub, sense):
+        seen.append((q.copy(), ub.copy()))
+        return orig(self, time, q, G, ub, sense)
+
+    monkeypatch.setattr(dense.DaqpQP, "solve", spy)
+    ref, model, _ = paper
+    gen = LinearMPC(zmp_weight=zmp_weight)
+    s = gen.session(ref, model, gen.setup(model, ref.dt))
+    qp, m, n = s.qp, s.period_samples, len(ref)
+    assert qp.fixed and m > 1
+
+    def check(k: int, X: np.ndarray, u_prev: np.ndarray) -> None:
+        r = s.zpad[k + m : k + s.r_stop : m]
+        ub = np.empty(qp.n_rows)
+        qp.condensed_bounds(qp.polygons(k), X, ub)
+        q = gradient(qp.s, X, u_prev, r).T.reshape(-1)
+        for got, want in zip(seen[-1], (q, ub), strict=True):
+            np.testing.assert_allclose(got, want, rtol=0, atol=1e-12 * np.abs(want).max())
+
+    for k in range(0, n, m):
+        X, u_prev = s.X.copy(), s.u_prev.copy()
+        s.tick(k)
+        check(k, X, u_prev)
+    k = m * (n // (2 * m)) + 1  # between two ticks
+    X, u_prev = np.array([ref.zmp[k], [0.01, 0.0], [0.0, 0.0]]), s.u_prev.copy()
+    s.tick(k, CoMState(X[0], X[1], X[2]))
+    check(k, X, u_prev)
