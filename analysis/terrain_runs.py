@@ -13,6 +13,10 @@ only the wall times do. About 5 s of wall time per walk on one core (PyBullet's 
 ``contact.solver=si``); the settings changed are recorded in the JSON (``settings``). Write
 such runs elsewhere than the committed table (``--out benchmarks/results/...``).
 
+A generator that refuses a terrain's plan (a ``ValidationError`` or ``CapabilityError``, e.g.
+``herdt_mpc``, which chooses footsteps on flat ground only) gets a row that says so and why; the
+other walks go on.
+
 ``--check`` writes nothing: it runs the selected walks and compares each with the committed
 ``<out>/terrain_runs.json`` run of the same generator and label, every number within 1e-9 and the
 wall times ignored (:mod:`analysis.json_check`); it prints the differing keys and exits with 1
@@ -68,10 +72,15 @@ def run_one(
     walk settings by dotted path."""
     warnings.filterwarnings("ignore")
     from analysis.terrain_walks import terrain_summary, terrain_walk
+    from zmpbench.errors import CapabilityError, ValidationError
     from zmpbench.terrain import get_terrain
 
     t0 = time.perf_counter()
-    res = terrain_walk(get_terrain(terrain, **params), generator, **(sim or {}))
+    try:
+        res = terrain_walk(get_terrain(terrain, **params), generator, **(sim or {}))
+    except (ValidationError, CapabilityError) as exc:  # e.g. a generator made for flat ground
+        return {"generator": generator, "label": label, "refused": " ".join(str(exc).split()),
+                "wall_s": time.perf_counter() - t0}  # fmt: skip
     s = terrain_summary(res)
     s["label"] = label
     s["wall_s"] = time.perf_counter() - t0
@@ -83,7 +92,10 @@ def _pct(v: Any) -> str:
 
 
 def _result(s: dict[str, Any]) -> str:
-    """ "completed", or when and why the walk ended (an IK stop shortened to the leg and limit)."""
+    """ "completed", or when and why the walk ended (an IK stop shortened to the leg and limit),
+    or why the generator refused the terrain's plan."""
+    if "refused" in s:
+        return f"refused: {s['refused']}"
     if s["completed"]:
         return "completed"
     why = str(s["fall_reason"])
@@ -104,6 +116,10 @@ def to_markdown(rows: Sequence[dict[str, Any]]) -> str:
     )
     lines = []
     for s in rows:
+        if "refused" in s:  # no walk: no numbers
+            lines.append(f"| {s['generator']} | {s['label']} | – | {_result(s)} | – | – | – | "
+                         f"{s['wall_s']:.0f} |")  # fmt: skip
+            continue
         s = upgrade_keys(s, "walk")  # a summary of an older terrain_runs.json
         lines.append(
             f"| {s['generator']} | {s['label']} | {s['steps_completed']} / {s['steps_planned']} "

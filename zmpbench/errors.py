@@ -36,8 +36,26 @@ def value_text(value: Any) -> str:
     return text
 
 
+def _restore(cls: type, args: tuple, state: dict) -> ZmpBenchError:
+    """An error of class ``cls`` with these ``args`` and attributes, its ``__init__`` not run
+    (:meth:`ZmpBenchError.__reduce__`)."""
+    err = cls.__new__(cls, *args)
+    err.args = args
+    err.__dict__.update(state)
+    return err
+
+
 class ZmpBenchError(Exception):
-    """Base class of every error zmpbench raises on purpose."""
+    """Base class of every error zmpbench raises on purpose.
+
+    Every one pickles with its message and attributes, whatever its constructor's signature: an
+    error raised in a worker process (a sweep's, the terrain runs') reaches the caller as itself,
+    not as a broken process pool (``Exception``'s own pickling calls ``cls(*args)``, which the
+    typed constructors refuse).
+    """
+
+    def __reduce__(self) -> tuple:
+        return (_restore, (type(self), self.args, dict(self.__dict__)))
 
 
 class ValidationError(ZmpBenchError, ValueError):

@@ -68,3 +68,16 @@ def test_an_old_summary_still_renders_with_a_deprecation_warning():
     assert "zmp_inside_fraction" in old and "time_of_fall" in old
     with pytest.warns(DeprecationWarning, match="zmp_inside_fraction -> meas_zmp_inside_share_ss"):
         assert to_markdown([old]) == to_markdown([new])
+
+
+def test_a_generator_that_refuses_a_terrain_gets_a_row_saying_why():
+    """herdt_mpc chooses footsteps on flat ground only: on the stairs its walk is a row that says
+    it refused and why (the typed error's message), with no numbers, not an aborted table."""
+    from analysis.terrain_runs import run_one
+
+    s = run_one("stairs_up 30/125 mm", "stairs_up", {}, "herdt_mpc")
+    assert set(s) == {"generator", "label", "refused", "wall_s"}
+    assert "flat ground only" in s["refused"]
+    row = to_markdown([s]).strip().splitlines()[2]
+    assert row.startswith("| herdt_mpc | stairs_up 30/125 mm | – | refused: herdt_mpc.reference")
+    assert _result(s).startswith("refused: ")
