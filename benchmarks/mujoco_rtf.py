@@ -27,7 +27,10 @@ import time
 import warnings
 from pathlib import Path
 
-#: (label, settings changes on top of ``engine = "mujoco"``).
+#: (label, settings changes on top of ``engine = "mujoco"``). A ``"contact_time_s"`` entry is
+#: not a setting: the stiff contact's time constant [s] for that row (``STIFF_TIME_STEPS`` set to
+#: it over the step, then restored), to separate what a larger step does from what the contact's
+#: time constant, which MuJoCo keeps at 2 steps or more, does.
 ROWS: tuple[tuple[str, dict], ...] = (
     ("1 ms (default)", {}),
     ("1 ms, upper body locked", {"servo.lock_upper_body": True}),
@@ -38,6 +41,10 @@ ROWS: tuple[tuple[str, dict], ...] = (
     ),
     ("1.25 ms", {"timing.physics_dt": 0.00125}),
     ("1.25 ms, upper body locked", {"timing.physics_dt": 0.00125, "servo.lock_upper_body": True}),
+    ("1 ms, contact time constant 2.5 ms (1.25 ms's)", {"contact_time_s": 0.0025}),
+    ("1 ms, contact time constant 5 ms (2.5 ms's)", {"contact_time_s": 0.005}),
+    ("2.5 ms", {"timing.physics_dt": 0.0025}),
+    ("2.5 ms, upper body locked", {"timing.physics_dt": 0.0025, "servo.lock_upper_body": True}),
 )
 #: Issue 12's tolerances: ZMP-in-sole share [percentage points], measured max jerk [share].
 ZMP_TOL_POINTS, JERK_TOL = 0.2, 0.10
@@ -50,7 +57,7 @@ def one_process(reverse: bool) -> dict:
 
     from analysis.walk_metrics import walk_summary
     from zmpbench.robots import get_robot
-    from zmpbench.sim import paper_plan, simulate_walk
+    from zmpbench.sim import mujoco_model, paper_plan, simulate_walk
     from zmpbench.sim.engines import make_world
     from zmpbench.sim.settings import WalkSettings
 
@@ -59,10 +66,18 @@ def one_process(reverse: bool) -> dict:
     simulate_walk(paper_plan(n_steps=1), "convolution_sum", settings=base)  # warm-up
     out = {}
     for label, changes in reversed(ROWS) if reverse else ROWS:
+        changes = dict(changes)
+        tau = changes.pop("contact_time_s", None)
         s = base.replace(changes)
-        c0 = time.process_time()
-        res = simulate_walk(plan, "convolution_sum", settings=s)
-        cpu = time.process_time() - c0
+        steps = mujoco_model.STIFF_TIME_STEPS
+        if tau is not None:
+            mujoco_model.STIFF_TIME_STEPS = tau / s.timing.physics_dt
+        try:
+            c0 = time.process_time()
+            res = simulate_walk(plan, "convolution_sum", settings=s)
+            cpu = time.process_time() - c0
+        finally:
+            mujoco_model.STIFF_TIME_STEPS = steps
         summ = walk_summary(res)
         robot = get_robot(s.robot)
         with make_world(s, robot) as w:
