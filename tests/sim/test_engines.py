@@ -89,13 +89,19 @@ def test_short_flat_walk_keeps_the_zmp_in_the_sole(engine):
 
 
 @pytest.mark.slow
-def test_paper_walk_completes_on_mujoco():
+def test_paper_walk_keeps_the_papers_claims_on_mujoco():
     """The fig9 walk (11 swings, 18.6 s) on MuJoCo: completed, 1 m, the ZMP in the sole while the
-    swing foot is unloaded (docs/simulation.md has its numbers beside PyBullet's)."""
+    swing foot is unloaded, and the seed paper's Sec. IV claims as on PyBullet: the measured CoM
+    jerk within its 20 m/s^3 bound and the ZMP in the sole in at least 99.5 % of single support
+    (MuJoCo's stiff contact impedance, ``mujoco_model.STIFF_SOLIMP``: 13.1 m/s^3 and 99.58 %;
+    with the earlier 0.95 -> 0.99, 35.7 m/s^3; docs/simulation.md)."""
     res = simulate_walk(paper_plan(), "convolution_sum", settings=WalkSettings(engine="mujoco"))
     assert res.completed and res.steps_completed == 11, res.fall_reason
     assert res.distance_m == pytest.approx(1.0, abs=0.01)
-    assert walk_summary(res)["meas_zmp_inside_share_ss_contact"] == 1.0
+    s = walk_summary(res)
+    assert s["meas_zmp_inside_share_ss_contact"] == 1.0
+    assert s["meas_jerk_max_abs_m_s3"] <= 20.0
+    assert s["meas_zmp_inside_share_ss"] >= 0.995
 
 
 #: stairs_up falls on MuJoCo (docs/simulation.md, "Left open"), so it is not here.

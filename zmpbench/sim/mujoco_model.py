@@ -50,9 +50,16 @@ BOX_SOLE_SIZE_M = (0.094, 0.062, 0.015)
 SOFT_IMPEDANCE = 0.9
 #: The stiff default contact: critically damped with the shortest time constant MuJoCo keeps
 #: stable, ``STIFF_TIME_STEPS`` physics steps (its ``refsafe`` floor; MuJoCo's default is 20 ms),
-#: and impedance 0.95 -> 0.99 over 1 mm (MuJoCo's default: 0.9 -> 0.95).
+#: and impedance 0.99 -> 0.999 over 1 mm (MuJoCo's default: 0.9 -> 0.95). The impedance sets
+#: the constraint's regularisation ``(1 - d)/d``, the share of the contact that gives like a
+#: soft spring. On the fig9 walk (18 Dec): 0.95 -> 0.99 (the default until then) 35.7 m/s^3
+#: measured jerk and 99.35 % ZMP in the sole, 0.99 -> 0.999 13.1 and 99.58 %, 0.995 -> 0.9995
+#: 11.2 and 99.65 % (PyBullet's rigid pads: 8.5, 100 %), 0.998 -> 0.9998 10.5 at a 20 % slower
+#: step (more solver iterations). 0.995 -> 0.9995 lets the convolution sum fall on the 10 mm rough
+#: terrain (seed 1) at 18.8 s, which PyBullet and 0.99 -> 0.999 walk: this one keeps all 35
+#: terrain-run verdicts PyBullet's (docs/simulation.md).
 STIFF_TIME_STEPS = 2.0
-STIFF_SOLIMP = (0.95, 0.99, 0.001, 0.5, 2.0)
+STIFF_SOLIMP = (0.99, 0.999, 0.001, 0.5, 2.0)
 #: The servos' constraint impedance: the share of each joint-servo constraint MuJoCo resolves
 #: as prescribed (the rest, 1 %, lets the unconstrained acceleration through).
 SERVO_IMPEDANCE = 0.99
