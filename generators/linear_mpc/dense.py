@@ -29,7 +29,7 @@ from zmpbench.errors import SolverError
 from zmpbench.reference import ZmpReference
 
 from .problem import MPCSetup, Params
-from .qp import PolygonQP, shift_period
+from .qp import PolygonQP, padded_zmp, shift_period
 from .solve import SPARSE, backend_options, solve_qpsolvers
 
 #: DAQP's exit flags (``daqp`` docs, "exitflag").
@@ -137,41 +137,38 @@ class _DenseQP(PolygonQP):
         """
         s, N, R, m = self.s, self.N, self.R, self.s.m
         S = len(self.offsets)
-        Bs = self.polyb[self.support]  # bounds of sample j's polygon, (samples + N m + 1, R)
         Mb = np.einsum("sc,ed->secd", s.Zx, self.dirs).reshape(S * R, 6)  # d . Zx[s] X
         Mq = np.zeros((2 * N, 6))  # Gx X in (U_x, U_y) order, X raveled (x, y per row)
         Mq[:N, 0::2] = Mq[N:, 1::2] = s.Gx
-        self.M, self.SR, self.Bs = np.vstack([Mb, Mq]), S * R, Bs
-        zref = np.asarray(reference.zmp, dtype=float)
-        k = np.arange(0, len(zref), m)  # the ticks
-        self.Bt = Bs[k[:, None] + self.offsets].reshape(len(k), S * R)
-        zpad = np.vstack([zref, np.repeat(zref[-1:], N * m, axis=0)])
-        r = zpad[k[:, None] + np.arange(1, N + 1) * m]  # (ticks, N, 2): r of each tick
-        self.Qt = np.tensordot(r, self.Grt, axes=([1], [1])).reshape(len(k), 2 * N)  # (c, a)
+        self.M, self.SR = np.vstack([Mb, Mq]), S * R
+        k = np.arange(0, len(reference), m)  # the ticks
+        # bounds of each tick's constrained samples' polygons, (ticks, S R)
+        self.Bt = self.polyb[self.support[k[:, None] + self.offsets]].reshape(len(k), S * R)
+        r = padded_zmp(reference, N * m)[k[:, None] + np.arange(1, N + 1) * m]  # (ticks, N, 2)
+        # Grt r of each tick in (U_x, U_y) order: tensordot's axes (tick, axis, row)
+        self.Qt = np.tensordot(r, self.Grt, axes=([1], [1])).reshape(len(k), 2 * N)
 
     def solve(self, k: int, X: np.ndarray, u_prev: np.ndarray, r: np.ndarray) -> np.ndarray:
         """First jerk (x, y) at sample ``k`` from state X (3, 2), last jerk, reference r (N, 2)."""
-        N, R = self.N, self.R
-        if self.fixed:  # = condensed_bounds and the gradient, from the tables
-            SR, m = self.SR, self.s.m
-            v = self.M @ X.ravel()
-            j, rem = divmod(k, m)
-            if rem == 0:  # a tick: both k-terms tabled
-                np.subtract(self.Bt[j], v[:SR], out=self.ub)
-                q = self.Qt[j] + v[SR:]
-            else:  # a restart between ticks
-                np.subtract(self.Bs[k + self.offsets].ravel(), v[:SR], out=self.ub)
-                q = (self.Grt @ r).ravel(order="F") + v[SR:]
+        N, R, m = self.N, self.R, self.s.m
+        if self.fixed:
+            idx = None
             new_rows = self.G is None
             if new_rows:
                 self.G = self.condensed_rows(None)
         else:
             idx = self.support[k + self.offsets]
-            self.condensed_bounds(idx, X, self.ub)
             new_rows = self.G is None or not np.array_equal(idx, self.last_idx)
             if new_rows:
                 self.G = self.condensed_rows(idx)
             self.last_idx = idx
+        if self.fixed and k % m == 0:  # a tick: the sample-only terms tabled
+            SR, j = self.SR, k // m
+            v = self.M @ X.ravel()
+            np.subtract(self.Bt[j], v[:SR], out=self.ub)
+            q = self.Qt[j] + v[SR:]
+        else:  # per-edge rows, or a restart between ticks
+            self.condensed_bounds(self.polygons(k) if idx is None else idx, X, self.ub)
             q = (self.s.Gx @ X + self.Grt @ r).ravel(order="F")  # (U_x, U_y)
         if new_rows and self.daqp is None:
             self.G_arg = sp.csc_matrix(self.G) if self.sparse else self.G

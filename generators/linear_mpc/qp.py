@@ -79,6 +79,14 @@ def _all_support_bounds(polygons, directions: np.ndarray) -> np.ndarray:
     return out
 
 
+def padded_zmp(reference: ZmpReference, tail: int) -> np.ndarray:
+    """The reference's ZMP (n, 2) followed by ``tail`` copies of its final value: the reference a
+    horizon reaching past the walk's end sees (the session's ``r`` of each tick, the dense QP's
+    tabled gradient)."""
+    z = np.asarray(reference.zmp, dtype=float)
+    return np.vstack([z, np.repeat(z[-1:], tail, axis=0)])
+
+
 def shift_period(src: np.ndarray, out: np.ndarray) -> None:
     """``out`` = ``src`` moved one period on along axis 0, its last period repeated (views of
     the callers' arrays, periods first)."""

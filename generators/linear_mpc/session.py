@@ -21,7 +21,7 @@ from zmpbench.reference import ZmpReference
 from zmpbench.registry import CoMState, CoMStates, GeneratorSession, checked_state
 
 from .problem import MPCSetup, Params, gradient
-from .qp import PolygonQP
+from .qp import PolygonQP, padded_zmp
 
 
 class MPCSession(GeneratorSession):
@@ -44,7 +44,6 @@ class MPCSession(GeneratorSession):
         m = s.m
         self.period_samples = m
         self.n = len(reference)
-        self.zref = np.asarray(reference.zmp, dtype=float)
         # Y = W X + Bw u: per l = 0..m the rows (x, x', x'', ZMP) of X_{k+l} = A^l X +
         # (sum_{i<l} A^i B) u and its ZMP C X_{k+l}, one (4 (m+1), 3) product per tick.
         A, C, Apow, Bsum = s.fine.A, s.fine.C[0], np.eye(3), np.zeros(3)
@@ -56,7 +55,7 @@ class MPCSession(GeneratorSession):
         self.ones = np.ones((m, 1))
         # the reference padded with its final value: r = zpad[k + m : k + (N + 1) m : m]
         N = params.horizon
-        self.zpad = np.vstack([self.zref, np.repeat(self.zref[-1:], N * m, axis=0)])
+        self.zpad = padded_zmp(reference, N * m)
         self.r_stop = (N + 1) * m
         self.steps = np.arange(1, params.horizon + 1) * m
         self.X = np.zeros((3, 2))  # the state at sample next_k: rows x, x', x''; columns x, y
