@@ -177,6 +177,41 @@ def test_a_hard_push_is_a_fall_on_a_non_foot_link():
         assert w.read().illegal_contact not in feet | {None}
 
 
+def test_pad_readings_and_illegal_contacts_are_the_contact_rows():
+    """The pads' touch sensors and the feet's contact counts (read in C) give, at every step of
+    a shove that rocks the robot onto its edge and topples it, what a scan of the contacts
+    gives: each pad's summed normal force (``mj_contactForce``) bit for bit, and the first
+    contact of a link that is not a foot's."""
+    robot = get_robot("hoap2")
+    feet = {n for s in ("L", "R") for n in robot.foot_links(s)}
+    with MuJoCoWorld(robot) as w:
+        w.reset_pose(robot.standing_pose())
+        m_, d = w.model, w.data
+        pad_of = {int(b): k for k, b in enumerate(w._pad_bodies)}
+        lifted = named = 0
+        f6 = np.zeros(6)
+        for k in range(3000):
+            if k < 200:
+                w.apply_push((0.0, 60.0, 0.0))
+            w.step()
+            pads, illegal = np.zeros(len(pad_of)), None
+            for i in range(d.ncon):
+                mujoco.mj_contactForce(m_, d, i, f6)
+                body = int(max(m_.geom_bodyid[g] for g in d.contact.geom[i]))
+                if body in pad_of:
+                    pads[pad_of[body]] += f6[0]
+                if illegal is None and m_.body(body).name not in feet:
+                    illegal = m_.body(body).name
+            m = w.read()
+            np.testing.assert_array_equal(m.pad_forces, pads)
+            assert m.illegal_contact == illegal
+            lifted += int((pads == 0.0).any() and pads.any())
+            if illegal is not None:
+                named += 1
+                break
+    assert lifted > 50 and named == 1  # the shove lifted pads, and a link hit the ground
+
+
 def test_runs_are_deterministic():
     """Two worlds given the same calls give identical measurements."""
     robot = get_robot("hoap2")

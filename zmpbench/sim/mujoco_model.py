@@ -11,7 +11,8 @@ are read from the same locked copy of the URDF as PyBullet's (:mod:`zmpbench.sim
 fixed joints, no servo.
 
 **Soles** (``contact.sole``): ``"pads"`` keeps the URDF's four sensor spheres as the only
-colliding geoms of the sole; ``"box"`` disables them and adds a box of :data:`BOX_SOLE_SIZE_M`
+colliding geoms of the sole, each read by a MuJoCo touch sensor (and a contact sensor on each
+foot link counts its contacts); ``"box"`` disables them and adds a box of :data:`BOX_SOLE_SIZE_M`
 under each sole frame (bottom face on the sole surface, centred under the sole centre).
 
 **Contact.** MuJoCo's contact is a soft constraint whose spring and damper are given per unit
@@ -116,6 +117,8 @@ def build_model(
         noslip_iterations,
     )  # fmt: skip
     contact_geoms = _sole_geoms(spec, robot, sole)
+    if sole == "pads":
+        _add_foot_contact_sensors(spec, robot)
     if stiffness is None:
         return spec.compile()
     model = spec.compile()
@@ -210,6 +213,7 @@ def _sole_geoms(spec: Any, robot: Any, sole: str) -> list[Any]:
             else:
                 geom.priority = 1
                 out.append(geom)
+                _add_touch_sensor(spec, link, geom)
         if sole == "box":
             length, width, thick = BOX_SOLE_SIZE_M
             box = spec.body(robot.sole_link(side)).add_geom()
@@ -222,6 +226,39 @@ def _sole_geoms(spec: Any, robot: Any, sole: str) -> list[Any]:
             box.priority = 1
             out.append(box)
     return out
+
+
+def _add_touch_sensor(spec: Any, link: str, geom: Any) -> None:
+    """A touch sensor ``<link>_touch`` on a pad: MuJoCo sums, in C at each step, the normal
+    force of the pad body's contacts whose point lies inside the sensor's site, a sphere of
+    twice the pad's radius around it. Each contact's normal force is its elliptic-cone normal
+    row, so the reading is the sum the pad's contacts give in contact order, bit for bit
+    (tested against the contact rows)."""
+    site = spec.body(link).add_site()
+    site.name = f"{link}_touch"
+    site.type = mujoco.mjtGeom.mjGEOM_SPHERE
+    site.size = [2.0 * float(geom.size[0]), 0.0, 0.0]
+    site.pos = list(geom.pos)
+    sensor = spec.add_sensor()
+    sensor.name = f"{link}_touch"
+    sensor.type = mujoco.mjtSensor.mjSENS_TOUCH
+    sensor.objtype = mujoco.mjtObj.mjOBJ_SITE
+    sensor.objname = site.name
+
+
+def _add_foot_contact_sensors(spec: Any, robot: Any) -> None:
+    """A contact sensor ``<link>_found`` on each foot link (``robot.foot_links``), after the
+    pads' touch sensors: the number of the link's contacts. The robot has no self-collision, so
+    a step whose contact count exceeds their sum has a link that is not a foot's on the ground
+    (read in C, instead of a Python scan of the contacts at every step)."""
+    for side in ("L", "R"):
+        for link in robot.foot_links(side):
+            sensor = spec.add_sensor()
+            sensor.name = f"{link}_found"
+            sensor.type = mujoco.mjtSensor.mjSENS_CONTACT
+            sensor.objtype = mujoco.mjtObj.mjOBJ_BODY
+            sensor.objname = link
+            sensor.intprm[:3] = [1, 0, 1]  # data "found", no reduction, one contact
 
 
 def joint_qpos_address(model: mujoco.MjModel, names: tuple[str, ...]) -> np.ndarray:

@@ -6,8 +6,9 @@ the last step, the pad and sole frames, the CoM, the joints, the IMU, and the op
 The contacts and their forces are those the step was computed with (as PyBullet's contact
 points); the positions are the new state's (``MuJoCoWorld.step`` brings them up to date). The
 normal force of each contact is its elliptic-cone normal row (= ``mj_contactForce``'s first
-component). Pads: each pad's reading is the normal force of its sphere, its position the pad
-link's origin. Box sole: the contact points and forces under each box are split onto the four
+component). Pads: each pad's reading is its touch sensor's, the normal force of its sphere's
+contacts summed by MuJoCo in C (:mod:`zmpbench.sim.mujoco_model`), its position the pad link's
+origin. Box sole: the contact points and forces under each box are split onto the four
 sensor positions by :func:`zmpbench.sim.sole_sensors.split_to_sensors`.
 """
 
@@ -26,27 +27,18 @@ class MuJoCoSensing:
     """What a :class:`~zmpbench.sim.mujoco_world.MuJoCoWorld` reads; mixed into it, whose
     constructor sets the model, data and the index arrays read here."""
 
-    def _pad_contacts(self) -> tuple[list[float], str | None]:
-        """The pads' normal forces (floats, pad order) and the first contact of a link that is
-        not a foot's (None if none), from the contacts of the last step (pads sole)."""
+    def _pad_contacts(self) -> tuple[np.ndarray, str | None]:
+        """The pads' normal forces (a view of the touch sensors' readings, pad order) and the
+        first contact of a link that is not a foot's (None if none), from the contacts of the
+        last step (pads sole). The feet's contact sensors count theirs: only a step with more
+        contacts than they count is scanned for the link's name."""
         d = self.data
         ncon = d.ncon
-        pads = [0.0] * self._n_pads
-        illegal = None
-        if ncon:
-            # the pads' forces summed in contact order (what np.bincount adds), in floats:
-            # a dozen contacts cost less in Python than numpy's per-call overhead
-            con = d.contact
-            slot, allowed, names = self._slot_list, self._allowed_list, self._names
-            fn = d.efc_force[con.efc_address[:ncon]].tolist()
-            for (g0, g1), f in zip(con.geom[:ncon].tolist(), fn, strict=True):
-                g = g0 if g0 > g1 else g1  # the ground's geoms come first (world body)
-                k = slot[g]
-                if k >= 0:
-                    pads[k] += f
-                if illegal is None and not allowed[g]:
-                    illegal = names[g]
-        return pads, illegal
+        if ncon and ncon > sum(self._found.tolist()):  # builtins: cheaper than a reduction
+            geom = d.contact.geom[:ncon]
+            bad = self._illegal[geom]  # the ground's geoms are never bad
+            return self._touch, self._names[int(geom[bad][0])]  # the first such contact's
+        return self._touch, None
 
     def _box_contacts(self) -> tuple[np.ndarray, str | None]:
         """The four sensor readings of each box sole (the contact forces split onto the sensor
@@ -97,7 +89,7 @@ class MuJoCoSensing:
     def read(self) -> Measurement:
         if self.sole == "pads":
             pads, illegal = self._pad_contacts()
-            forces = np.array(pads)
+            forces = pads.copy()
         else:
             forces, illegal = self._box_contacts()
         w, x, y, z = self._qpos_all[3:7].tolist()

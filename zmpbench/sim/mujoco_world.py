@@ -179,9 +179,8 @@ class MuJoCoWorld(MuJoCoServo, MuJoCoSensing, World):
         body = {m.body(i).name: i for i in range(m.nbody)}
         self._pad_bodies = np.array([body[n] for s in SIDES for n in robot.pad_links(s)])
         self._sole_bodies = np.array([body[robot.sole_link(s)] for s in SIDES])
-        # geom -> pad slot (pads), or foot (box); robot geoms allowed on the ground (feet)
+        # geom -> foot (box sole); robot geoms allowed on the ground (feet)
         n_pads = len(self._pad_bodies)
-        self._slot = np.full(m.ngeom, -1, dtype=int)
         self._foot = np.full(m.ngeom, -1, dtype=int)
         allowed = {body[n] for s in SIDES for n in robot.foot_links(s)}
         self._allowed = np.zeros(m.ngeom, dtype=bool)
@@ -190,15 +189,22 @@ class MuJoCoWorld(MuJoCoServo, MuJoCoSensing, World):
             b = int(m.geom_bodyid[g])
             self._ground[g] = b == 0
             self._allowed[g] = b in allowed
-            name = m.geom(g).name
-            if name.endswith("_pad"):
-                self._slot[g] = list(self._pad_bodies).index(b)
-            if name.endswith("_box"):
+            if m.geom(g).name.endswith("_box"):
                 self._foot[g] = list(self._sole_bodies).index(b)
         if self._ground.any() and np.flatnonzero(self._ground).max() > np.argmin(self._ground):
             raise RuntimeError("ground geoms are not numbered before the robot's")
         self._names = [m.body(int(m.geom_bodyid[g])).name for g in range(m.ngeom)]
-        self._slot_list, self._allowed_list = self._slot.tolist(), self._allowed.tolist()
+        self._illegal = ~self._allowed & ~self._ground  # a robot geom that is not a foot's
+        if sole == "pads":  # the pads' touch sensors (mujoco_model), in pad order
+            adr = [m.sensor(f"{m.body(int(b)).name}_touch").adr[0] for b in self._pad_bodies]
+            if adr != list(range(n_pads)):
+                raise RuntimeError("the pads' touch sensors are not first, in pad order")
+            self._touch = self.data.sensordata[:n_pads]
+            links = [n for s in SIDES for n in robot.foot_links(s)]
+            adr = [m.sensor(f"{n}_found").adr[0] for n in links]
+            if adr != list(range(n_pads, n_pads + len(links))):
+                raise RuntimeError("the feet's contact sensors do not follow the pads' in order")
+            self._found = self.data.sensordata[n_pads : n_pads + len(links)]
         # the sensors in the sole frame (box sole)
         poses = robot.link_poses(robot.standing_pose())
         self._sensor_xy = []
