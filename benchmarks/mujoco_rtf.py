@@ -30,7 +30,8 @@ from pathlib import Path
 #: (label, settings changes on top of ``engine = "mujoco"``). A ``"contact_time_s"`` entry is
 #: not a setting: the stiff contact's time constant [s] for that row (``STIFF_TIME_STEPS`` set to
 #: it over the step, then restored), to separate what a larger step does from what the contact's
-#: time constant, which MuJoCo keeps at 2 steps or more, does.
+#: time constant, which MuJoCo keeps at 2 steps or more, does; ``"refsafe": False`` turns that
+#: floor off for the row (``mujoco_model.REFSAFE``), to try time constants under 2 steps.
 ROWS: tuple[tuple[str, dict], ...] = (
     ("1 ms (default)", {}),
     ("1 ms, upper body locked", {"servo.lock_upper_body": True}),
@@ -43,6 +44,14 @@ ROWS: tuple[tuple[str, dict], ...] = (
     ("1.25 ms, upper body locked", {"timing.physics_dt": 0.00125, "servo.lock_upper_body": True}),
     ("1 ms, contact time constant 2.5 ms (1.25 ms's)", {"contact_time_s": 0.0025}),
     ("1 ms, contact time constant 5 ms (2.5 ms's)", {"contact_time_s": 0.005}),
+    (
+        "1.25 ms, contact time constant 2 ms (refsafe off)",
+        {"timing.physics_dt": 0.00125, "contact_time_s": 0.002, "refsafe": False},
+    ),
+    (
+        "2.5 ms, contact time constant 2.5 ms (refsafe off)",
+        {"timing.physics_dt": 0.0025, "contact_time_s": 0.0025, "refsafe": False},
+    ),
     ("2.5 ms", {"timing.physics_dt": 0.0025}),
     ("2.5 ms, upper body locked", {"timing.physics_dt": 0.0025, "servo.lock_upper_body": True}),
 )
@@ -68,16 +77,19 @@ def one_process(reverse: bool) -> dict:
     for label, changes in reversed(ROWS) if reverse else ROWS:
         changes = dict(changes)
         tau = changes.pop("contact_time_s", None)
+        refsafe = changes.pop("refsafe", True)
         s = base.replace(changes)
         steps = mujoco_model.STIFF_TIME_STEPS
         if tau is not None:
             mujoco_model.STIFF_TIME_STEPS = tau / s.timing.physics_dt
+        mujoco_model.REFSAFE = refsafe
         try:
             c0 = time.process_time()
             res = simulate_walk(plan, "convolution_sum", settings=s)
             cpu = time.process_time() - c0
         finally:
             mujoco_model.STIFF_TIME_STEPS = steps
+            mujoco_model.REFSAFE = True
         summ = walk_summary(res)
         robot = get_robot(s.robot)
         with make_world(s, robot) as w:
@@ -91,6 +103,7 @@ def one_process(reverse: bool) -> dict:
         out[label] = {
             "cpu_s": cpu, "simulated_s": res.duration, "steps": len(res),
             "physics_dt": s.timing.physics_dt, "completed": res.completed,
+            "t_fall": res.time_of_fall,
             "zmp_share": summ["meas_zmp_inside_share_ss"],
             "jerk": summ["meas_jerk_max_abs_m_s3"], "bare_step_s": bare,
         }  # fmt: skip
@@ -115,13 +128,18 @@ def table(runs: list[dict]) -> list[str]:
         rtf = sorted(x[label]["simulated_s"] / x[label]["cpu_s"] for x in runs)
         per_step = statistics.median(x[label]["cpu_s"] / x[label]["steps"] for x in runs)
         bare = statistics.median(x[label]["bare_step_s"] for x in runs)
-        d_zmp = 100 * (r["zmp_share"] - ref["zmp_share"])
-        d_jerk = r["jerk"] / ref["jerk"] - 1.0
-        ok = abs(d_zmp) <= ZMP_TOL_POINTS and abs(d_jerk) <= JERK_TOL and r["completed"]
-        lines.append(
+        head = (
             f"| {label} | {r['completed']} | {rtf[-1]:.1f} / {statistics.median(rtf):.1f} / "
             f"{rtf[0]:.1f} | {per_step * 1e6:.0f} us | {bare * 1e6:.0f} us | "
-            f"{100 * r['zmp_share']:.2f} % ({d_zmp:+.2f}) | {r['jerk']:.1f} m/s^3 "
+        )
+        if not r["completed"]:  # a fall: no metrics to compare
+            lines.append(head + f"fell at {r['t_fall']:.2f} s | - | no |")
+            continue
+        d_zmp = 100 * (r["zmp_share"] - ref["zmp_share"])
+        d_jerk = r["jerk"] / ref["jerk"] - 1.0
+        ok = abs(d_zmp) <= ZMP_TOL_POINTS and abs(d_jerk) <= JERK_TOL
+        lines.append(
+            head + f"{100 * r['zmp_share']:.2f} % ({d_zmp:+.2f}) | {r['jerk']:.1f} m/s^3 "
             f"({100 * d_jerk:+.1f} %) | {'yes' if ok else 'no'} |"
         )
     return lines

@@ -60,6 +60,9 @@ SOFT_IMPEDANCE = 0.9
 #: terrain (seed 1) at 18.8 s, which PyBullet and 0.99 -> 0.999 walk: this one keeps all 35
 #: terrain-run verdicts PyBullet's (docs/simulation.md).
 STIFF_TIME_STEPS = 2.0
+#: MuJoCo's ``refsafe``: a contact's time constant is held at 2 physics steps or more (kept on;
+#: ``benchmarks/mujoco_rtf.py`` turns it off to measure shorter ones at larger steps).
+REFSAFE = True
 STIFF_SOLIMP = (0.99, 0.999, 0.001, 0.5, 2.0)
 #: The servos' constraint impedance: the share of each joint-servo constraint MuJoCo resolves
 #: as prescribed (the rest, 1 %, lets the unconstrained acceleration through).
@@ -157,6 +160,8 @@ def _spec(
     spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
     spec.option.iterations = int(iterations)
     spec.option.noslip_iterations = int(noslip_iterations)
+    if not REFSAFE:
+        spec.option.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_REFSAFE)
     root = spec.body(_root_link(robot))
     root.add_freejoint()
     stiff = stiff_solref(timestep)
