@@ -35,7 +35,7 @@ def test_one_step_bound_is_the_capture_points_growth(d, r, t):
     excess = j / (M * OMEGA) - d
     assert excess * math.exp(OMEGA * t) == pytest.approx(r, rel=1e-9, abs=1e-12)
     assert one_step_bound(M, OMEGA, d, 0.0, t) == pytest.approx(impulse_bound(M, H, d, G))
-    if r > 0.0:  # a later landing captures less
+    if r > 1e-6:  # a later landing captures less (r above round-off)
         assert one_step_bound(M, OMEGA, 0.0, r, t + 0.1) < one_step_bound(M, OMEGA, 0.0, r, t)
 
 
