@@ -40,14 +40,9 @@ class LegTargets:
     knots (``knot_times``, ``knot_q``, ``knot_pelvis``, ``knot_pelvis_rot``, ``knot_feet``,
     ``all_knot_*``), ``ik_error`` and the joint-target spline."""
 
-    def solve_legs_at(
-        self, knot: int, pelvis_p: np.ndarray, feet: dict | None = None
-    ) -> np.ndarray:
+    def solve_legs_at(self, knot: int, pelvis_p: np.ndarray) -> np.ndarray:
         """The 12 leg angles (right, then left) at IK knot ``knot`` for the pelvis at
-        ``pelvis_p`` [m] (the knot's pelvis rotation and feet, or ``feet``: foot -> (position
-        (1, 3), rotation (1, 3, 3)) instead); raises ``UnreachableError``."""
-        if feet is not None:
-            return self._solve_legs(pelvis_p, self.all_knot_rots[knot], feet, 0)
+        ``pelvis_p`` [m] (the knot's pelvis rotation and feet); raises ``UnreachableError``."""
         return self._solve_legs(pelvis_p, self.all_knot_rots[knot], self.all_knot_feet, knot)
 
     # -- pelvis and IK ------------------------------------------------------------------------

@@ -39,7 +39,6 @@ from zmpbench.robots import UnreachableError
 from zmpbench.sim.controller import reference_in_frame
 from zmpbench.sim.estimation import CONTACT_THRESHOLD_N
 from zmpbench.sim.settings import WalkSettings
-from zmpbench.sim.stepping import Stepping
 
 
 class OnlineTargets:
@@ -84,8 +83,6 @@ class OnlineTargets:
         self.replans = 0
         #: IK knots whose leg targets were held within the leg's limits (``ik_limits = "clamp"``)
         self.ik_clamped = 0
-        #: The footsteps moved to recover (``feedback.stepping``; None: the plan's)
-        self.stepping: Stepping | None = None
         if replan:
             gen = ctrl.generator
             caps = gen.capabilities
@@ -94,14 +91,6 @@ class OnlineTargets:
                     gen.name, "replans_from_state",
                     "feedback.mode='replan' needs a generator that plans from a measured state",
                 )  # fmt: skip
-            fb = ctrl.settings.feedback
-            if fb.stepping != "none":
-                if caps.chooses_footsteps:
-                    raise CapabilityError(
-                        gen.name, "chooses_footsteps",
-                        "feedback.stepping moves the plan's footsteps; this generator chooses its own",
-                    )  # fmt: skip
-                self.stepping = Stepping(ctrl, fb.step_deadband, fb.step_cutoff)
             if ctrl.pelvis_mode != "fixed_offset":
                 raise ParameterError(
                     "com_height.pelvis_mode", ctrl.pelvis_mode, "'fixed_offset' when re-planning"
@@ -120,29 +109,23 @@ class OnlineTargets:
     def replan(self, k: int, estimate: Any) -> None:
         """Plan generator tick ``k`` (its first sample) from ``estimate`` (world frame)."""
         ctrl = self.ctrl
-        t = k * self.dt
-        error = np.asarray(estimate.com[:2]) - self.pose_com(t)[:2]
-        stepping = self.stepping
-        from_plan = self.velocity_from_plan
-        if stepping is not None:
-            v_error = np.asarray(estimate.com_velocity[:2]) - self.rows["vel"][k]
-            if stepping.decide(t, error + v_error / stepping.omega):
-                self._sessions.clear()  # the generator plans on the moved footsteps
-            if stepping.disturbed:  # the push's velocity, which the moved footsteps answer
-                from_plan = False
-        frame = self.frame_at(t)
+        frame = self.frame_at(k * self.dt)
         key = frame.matrix.tobytes()
         if key not in self._sessions:
-            base = ctrl.generator_reference if stepping is None else stepping.reference
-            ref = reference_in_frame(base, frame)
+            ref = reference_in_frame(ctrl.generator_reference, frame)
             self._sessions[key] = (frame, ctrl.generator.session(ref, ctrl.model, self._prepared))
         frame, session = self._sessions[key]
         r2 = frame.rotation[:2, :2]
-        measured = self.commanded(t)[:2] + error
+        t = k * self.dt
+        measured = self.commanded(t)[:2] + (np.asarray(estimate.com[:2]) - self.pose_com(t)[:2])
         state = CoMState(
             position=frame.xy_from_world(measured[None, :])[0],
             velocity=r2.T
-            @ (self.rows["vel"][k] if from_plan else np.asarray(estimate.com_velocity[:2])),
+            @ (
+                self.rows["vel"][k]
+                if self.velocity_from_plan
+                else np.asarray(estimate.com_velocity[:2])
+            ),
             acceleration=r2.T @ self.rows["acc"][k],
         )
         out = session.step(k, state)
@@ -208,10 +191,7 @@ class OnlineTargets:
             t = float(ctrl.all_knot_times[i])
             com = stabilize(t, self.com_at(t))
             pelvis = com - ctrl.all_knot_rots[i] @ ctrl.com_offset
-            if self.stepping is None or not self.stepping.moves:
-                q = ctrl.solve_legs_at(i, pelvis)
-            else:
-                q = ctrl.solve_legs_at(i, pelvis, self._moved_feet(i, t))
+            q = ctrl.solve_legs_at(i, pelvis)
             clamped = ctrl.last_clamped
             extra = None if offsets is None else offsets()
             if extra is not None:
@@ -220,23 +200,6 @@ class OnlineTargets:
             self.ik_clamped += clamped
             self._knot_q[i] = q
         return q
-
-    def _moved_feet(self, i: int, t: float) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-        """Knot ``i``'s feet (at ``t``) with the footsteps moved by stepping, one row each."""
-        out = {}
-        for foot, (pos, rot) in self.ctrl.all_knot_feet.items():
-            p = pos[i].copy()
-            p[:2] += self.stepping.offset(foot, t)
-            out[foot] = (p[None, :], rot[i][None, :, :])
-        return out
-
-    def sole_pose(self, foot: str, t: float) -> np.ndarray:
-        """The commanded sole-centre pose (4x4, world) of ``foot`` at ``t`` [s], footsteps moved
-        by stepping included (what the kinematic estimator reads)."""
-        pose = self.ctrl.sole_pose(foot, t)
-        if self.stepping is not None and self.stepping.moves:
-            pose[:2, 3] += self.stepping.offset(foot, t)
-        return pose
 
     def _check_limits(self, q: np.ndarray, pelvis: np.ndarray) -> bool:
         """An ``UnreachableError`` when a leg angle with the stabilizer's offsets leaves its
@@ -342,10 +305,6 @@ class LoopRecord:
     replans: int
     estimates: list
     ik_clamped_knots: int = 0
-    #: Stepping (``feedback.stepping``): the footsteps walked (None: the plan's), the moves.
-    walked_plan: Any = None
-    footstep_moves: int = 0
-    largest_footstep_move_m: float = 0.0
 
 
 def run_loop(

@@ -22,8 +22,6 @@ FEEDBACK_MODES = ("open_loop", "replan")
 ESTIMATORS = ("kinematic", "ground_truth")
 #: What a leg target past the leg's limits does (``feedback.ik_limits``).
 IK_LIMITS = ("stop", "clamp")
-#: Stepping to recover while re-planning (``feedback.stepping``, :mod:`zmpbench.sim.stepping`).
-STEPPING = ("none", "capture_point")
 ENGINES = ("pybullet", "mujoco")
 #: Each engine's name as written in prose and figures.
 ENGINE_TITLES = {"pybullet": "PyBullet", "mujoco": "MuJoCo"}
@@ -307,12 +305,6 @@ class FeedbackSettings:
             leg, :meth:`~zmpbench.robots.Robot.leg_ik_clamped`, as a position-controlled robot's
             joint-limit guard does; the walk goes on and ``WalkResult.ik_clamped_knots`` counts
             the knots clamped).
-        stepping: ``"none"`` (the footsteps are the plan's: the default) or
-            ``"capture_point"`` (re-planning only: the next landing moves by the capture point's
-            error beyond ``step_deadband``, grown to the landing; :mod:`zmpbench.sim.stepping`).
-        step_deadband: the capture point's error [m] per axis of the stance sole that the ankle
-            takes before a landing moves, in [0, 0.1].
-        step_cutoff: a landing this close [s] is not moved any more, in [0, 1].
     """
 
     mode: str = "open_loop"
@@ -321,9 +313,6 @@ class FeedbackSettings:
     velocity_filter: float = 0.02
     replan_velocity: str = "plan"
     ik_limits: str = "stop"
-    stepping: str = "none"
-    step_deadband: float = 0.015
-    step_cutoff: float = 0.05
 
     def __post_init__(self) -> None:
         _choice("feedback.mode", self.mode, FEEDBACK_MODES)
@@ -336,21 +325,6 @@ class FeedbackSettings:
             self, "velocity_filter",
             in_range("feedback.velocity_filter", self.velocity_filter, 0.0, 1.0),
         )  # fmt: skip
-        _choice("feedback.stepping", self.stepping, STEPPING)
-        if self.stepping != "none" and self.mode != "replan":
-            raise ParameterError(
-                "feedback.stepping", self.stepping, "'none' unless feedback.mode = 'replan'"
-            )
-        if self.stepping != "none" and self.stabilizer != "identity":
-            raise ParameterError(
-                "feedback.stepping", self.stepping, "'none' with a stabilizer other than 'identity'"
-            )
-        object.__setattr__(
-            self, "step_deadband", in_range("feedback.step_deadband", self.step_deadband, 0.0, 0.1)
-        )
-        object.__setattr__(
-            self, "step_cutoff", in_range("feedback.step_cutoff", self.step_cutoff, 0.0, 1.0)
-        )
 
 
 @dataclass(frozen=True)

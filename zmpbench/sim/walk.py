@@ -177,9 +177,6 @@ def simulate_walk(
         if recorder is not None:
             recorder.finish()  # the frames still being rendered
     t_sim = time.perf_counter() - t_sim0
-    walked = ctrl.plan if rec.walked_plan is None else rec.walked_plan
-    if rec.walked_plan is not None:  # stepping moved footsteps: judge the walk on those
-        fine = zmp_reference(walked, dt, ctrl.reference.shape)
     t_fall, reason = rec.time_of_fall, rec.fall_reason
     if not rec.fell and reason is None and ctrl.ik_error is not None:
         t_fall = ctrl.ik_error.time
@@ -218,7 +215,7 @@ def simulate_walk(
         sole_positions=soles_r,
         trajectory=ctrl.trajectory,
         reference_fine=fine,
-        plan=walked,
+        plan=ctrl.plan,
         generator=generator_name,
         generator_params=dict(ctrl.trajectory.params),
         com_height=ctrl.com_height,
@@ -242,8 +239,6 @@ def simulate_walk(
         replans=rec.replans,
         pad_positions=pads_p,
         ik_clamped_knots=rec.ik_clamped_knots,
-        footstep_moves=rec.footstep_moves,
-        largest_footstep_move_m=rec.largest_footstep_move_m,
     )
 
 

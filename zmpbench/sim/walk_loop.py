@@ -74,8 +74,6 @@ class WalkLoop:
         self.targets = OnlineTargets(ctrl, replan, self.times) if online else None
         if online:
             stabilizer.attach(ctrl.robot, self.targets.pose_com)
-        if online and self.targets.stepping is not None and hasattr(estimator, "controller"):
-            estimator.controller = self.targets  # the soles where the moved footsteps put them
         self.observes = online and stabilizer.observes_pads
         self.q_t = self.qd_t = None
         if not online:
@@ -292,14 +290,4 @@ class WalkLoop:
             ik_clamped_knots=self.ctrl.ik_clamped_knots
             + (self.targets.ik_clamped if self.targets is not None else 0),
             estimates=self.estimates,
-            **self._stepping_record(),
         )  # fmt: skip
-
-    def _stepping_record(self) -> dict[str, Any]:
-        stepping = None if self.targets is None else self.targets.stepping
-        if stepping is None or not stepping.moves:
-            return {}
-        return {
-            "walked_plan": stepping.plan, "footstep_moves": len(stepping.moves),
-            "largest_footstep_move_m": stepping.largest_move(),
-        }  # fmt: skip

@@ -60,9 +60,6 @@ class WalkResult:
             ``"ground_truth"``); replans: how many generator ticks re-planned from the state.
         ik_clamped_knots: with ``feedback.ik_limits = "clamp"``, how many IK knots had a leg
             target held within the leg's limits (0 otherwise).
-        footstep_moves, largest_footstep_move_m: with ``feedback.stepping``, how many times a
-            landing moved and the largest distance a footstep moved [m]; ``plan`` and
-            ``reference_fine`` are then the footsteps walked.
         terrain: the terrain walked on (None: the flat plane).
         vertical_zmp_error: per recorded sample, the ZMP shift the planned CoM's vertical motion
             causes (:meth:`WalkingController.vertical_zmp_error`) [m], (n, 2).
@@ -104,8 +101,6 @@ class WalkResult:
     replans: int = 0
     pad_positions: np.ndarray | None = None
     ik_clamped_knots: int = 0
-    footstep_moves: int = 0
-    largest_footstep_move_m: float = 0.0
 
     @property
     def feedback(self) -> str:
