@@ -102,6 +102,22 @@ def test_stiff_default_sinks_less_than_a_tenth_of_a_millimetre():
     assert m.pad_forces.sum() == pytest.approx(w.total_mass * G, rel=1e-6)
 
 
+def test_refsafe_is_on_unless_turned_off(monkeypatch):
+    """MuJoCo's floor on a contact's time constant (2 steps) is on by default; with
+    ``mujoco_model.REFSAFE`` off (the RTF benchmark's rows) the compiled model disables it, and the
+    stiff contact's time constant is then what ``STIFF_TIME_STEPS`` asks, below 2 steps."""
+    from zmpbench.sim import mujoco_model
+
+    bit = int(mujoco.mjtDisableBit.mjDSBL_REFSAFE)
+    with MuJoCoWorld(get_robot("hoap2"), timestep=0.00125) as w:
+        assert not w.model.opt.disableflags & bit
+    monkeypatch.setattr(mujoco_model, "REFSAFE", False)
+    monkeypatch.setattr(mujoco_model, "STIFF_TIME_STEPS", 1.6)
+    with MuJoCoWorld(get_robot("hoap2"), timestep=0.00125) as w:
+        assert w.model.opt.disableflags & bit
+        assert w.model.geom_solref[0, 0] == pytest.approx(0.002)  # 1.6 steps of 1.25 ms
+
+
 @pytest.mark.parametrize("sole", ["pads", "box"])
 def test_sensor_zmp_standing_is_the_com_projection(sole):
     """Standing still on flat ground, the four-sensor ZMP of both feet is the CoM's ground
