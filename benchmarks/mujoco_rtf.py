@@ -49,6 +49,10 @@ ROWS: tuple[tuple[str, dict], ...] = (
         {"timing.physics_dt": 0.00125, "contact_time_s": 0.002, "refsafe": False},
     ),
     (
+        "1.67 ms, contact time constant 2 ms (refsafe off)",
+        {"timing.physics_dt": 0.005 / 3, "contact_time_s": 0.002, "refsafe": False},
+    ),
+    (
         "2.5 ms, contact time constant 2.5 ms (refsafe off)",
         {"timing.physics_dt": 0.0025, "contact_time_s": 0.0025, "refsafe": False},
     ),
