@@ -36,8 +36,9 @@ class MuJoCoSensing:
         ncon = d.ncon
         if ncon and ncon > sum(self._found.tolist()):  # builtins: cheaper than a reduction
             geom = d.contact.geom[:ncon]
-            bad = self._illegal[geom]  # the ground's geoms are never bad
-            return self._touch, self._names[int(geom[bad][0])]  # the first such contact's
+            bad = geom[self._illegal[geom]]  # the ground's geoms are never bad
+            if bad.size:  # (a count the sensors leave out, e.g. an inactive contact, is not)
+                return self._touch, self._names[int(bad[0])]  # the first such contact's
         return self._touch, None
 
     def _box_contacts(self) -> tuple[np.ndarray, str | None]:
