@@ -23,23 +23,19 @@ from typing import Any
 
 import numpy as np
 
-from analysis.robustness.bounds import walking_bound
+from analysis.robustness.bounds import distance_to_edge, walking_bound
 from zmpbench.checks import as_float
 from zmpbench.errors import ParameterError
 
 
 def room_in_box(rel: np.ndarray, u: np.ndarray, box_x: tuple, box_y: tuple) -> float:
     """How far the point ``rel`` (2,) can move along the unit vector ``u`` (2,) inside the box
-    ``box_x`` x ``box_y`` [m]; 0 when it is outside already or ``u`` leaves it at once."""
-    s = math.inf
-    for v, du, (lo, hi) in ((rel[0], u[0], box_x), (rel[1], u[1], box_y)):
-        if v < lo - 1e-12 or v > hi + 1e-12:
-            return 0.0
-        if du > 1e-12:
-            s = min(s, (hi - v) / du)
-        elif du < -1e-12:
-            s = min(s, (lo - v) / du)
-    return max(s, 0.0)
+    ``box_x`` x ``box_y`` [m] (:func:`~analysis.robustness.bounds.distance_to_edge` on the box);
+    0 when it is outside already."""
+    (x0, x1), (y0, y1) = box_x, box_y
+    box = np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]])  # counter-clockwise
+    angle = math.degrees(math.atan2(u[1], u[0]))
+    return max(distance_to_edge(box, np.asarray(rel, dtype=float), angle), 0.0)
 
 
 def one_step_bound(mass: float, omega: float, d: float, r: float, t_left: float) -> float:
